@@ -1,0 +1,8 @@
+# The orrery CLI. Each subcommand lives in its own cmd_<name>.cpp and registers itself
+# (see command.h), so adding a subcommand touches no shared file.
+file(GLOB ORRERY_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(orrery main.cpp command.cpp ${ORRERY_COMMAND_SOURCES})
+target_link_libraries(orrery PRIVATE orrery::core orrery::atmosphere orrery::terrain
+                                     orrery::render orrery::scripting)
+orrery_warnings(orrery)
+install(TARGETS orrery RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,3 @@
+orrery_add_module(NAME atmosphere
+  SOURCES src/atmosphere_module.cpp
+  PUBLIC_DEPS orrery::core)

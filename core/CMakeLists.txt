@@ -1,0 +1,8 @@
+orrery_add_module(NAME core
+  SOURCES src/log.cpp src/registry.cpp src/schedule.cpp src/frame_stats.cpp src/engine.cpp
+          src/data_path.cpp src/file_util.cpp src/image.cpp src/parallel.cpp src/version.cpp
+  PUBLIC_DEPS glm::glm Threads::Threads
+  PRIVATE_DEPS PkgConfig::STB)
+target_compile_definitions(orrery_core PRIVATE
+  ORRERY_DEFAULT_DATA_DIR="${ORRERY_DEFAULT_DATA_DIR}"
+  ORRERY_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,52 @@
+#pragma once
+// Core components. Modules above core add their own (AtmosphereComponent in
+// atmosphere/, TerrainComponent in terrain/); the registry stores any type.
+// Frame conventions (shared with Lua, see docs/conventions.md): the planet-centred
+// frame has +Z through the north pole, +X through (lat 0, lon 0), +Y through
+// (lat 0, lon 90 E); metres.
+#include <string>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "orrery/core/entity.h"
+
+namespace orrery {
+
+// Double precision on the CPU; the GPU only sees camera-relative floats.
+struct Transform {
+  glm::dvec3 position_m{0.0};
+  glm::dquat orientation{1.0, 0.0, 0.0, 0.0};  // body-to-world rotation
+};
+
+struct Planet {
+  std::string name;            // unique within an engine: "earth", "earth#2", "mars"
+  std::string preset;          // preset it came from ("earth", "mars", "custom")
+  double reference_radius_m = 6371e3;  // sea level / areoid; alt_m is measured from here
+};
+
+struct Camera {
+  double fov_y_deg = 60.0;     // vertical field of view
+  double near_m = 0.1;         // reversed-Z float depth: far plane at infinity
+};
+
+struct Sun {
+  glm::dvec3 direction{0.0, 0.0, 1.0};  // unit vector towards the sun, world frame
+};
+
+enum class Eq8Variant { paper, corrected };
+enum class TableParameterisation { paper, improved };
+
+// Singleton scene settings (one entity carries it; Engine::settings_entity()).
+struct SceneSettings {
+  Entity active_camera = null_entity;
+  Entity active_planet = null_entity;
+  Entity sun = null_entity;
+  double exposure = 10.0;          // render-time only
+  Eq8Variant eq8 = Eq8Variant::corrected;
+  TableParameterisation parameterisation = TableParameterisation::improved;
+  int table_size_h = 32, table_size_s = 64, table_size_v = 64;  // heights x sun x view
+  double terrain_pixel_error = 1.0;
+};
+
+}  // namespace orrery

@@ -1,0 +1,4 @@
+#pragma once
+namespace orrery {
+const char* version_string();
+}

@@ -1,0 +1,1 @@
+namespace orrery::render { int module_marker() { return 0; } }

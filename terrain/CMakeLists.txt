@@ -1,0 +1,3 @@
+orrery_add_module(NAME terrain
+  SOURCES src/terrain_module.cpp
+  PUBLIC_DEPS orrery::core)
