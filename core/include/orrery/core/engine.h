@@ -42,6 +42,8 @@ class Engine {
   // Stats of the frame in progress (renderers add passes/draw calls here) and the last.
   FrameStats& current_stats() { return current_; }
   const FrameStats& last_stats() const { return last_; }
+  // The frame just run, for the renderer to add its passes, draw calls and triangles.
+  FrameStats& last_stats_for_writing() { return last_; }
   double sim_time_s() const { return sim_time_s_; }
   std::uint64_t frame_index() const { return frame_; }
 

@@ -1,0 +1,55 @@
+#pragma once
+// The renderer: reads the engine's state (active planet, camera, sun, atmosphere tables,
+// terrain mesh) and draws it with GL 4.5 into an offscreen HDR target; tone maps; reads
+// back linear floats or 8-bit sRGB. The host owns the context and the loop: it calls
+// engine.update(dt), then renderer.draw(width, height). GL state is restored afterwards.
+#include <map>
+#include <memory>
+#include <string>
+
+#include "orrery/core/engine.h"
+#include "orrery/core/image.h"
+
+namespace orrery::render {
+
+class GlContext;
+
+struct PassTimings {
+  std::map<std::string, double> cpu_ms;  // per pass, CPU side (glFinish-bounded when timing)
+  double total_ms = 0.0;
+};
+
+struct RendererOptions {
+  bool measure_passes = false;  // glFinish after each pass so CPU timings are per pass
+};
+
+class Renderer {
+ public:
+  // ctx must be current on this thread for the renderer's whole life.
+  Renderer(Engine& engine, GlContext& ctx, RendererOptions options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Draws the active camera's view into the HDR target (width x height) and tone maps.
+  // Adds the passes drawn (and why), draw calls and triangles to engine.last_stats().
+  void draw(int width, int height);
+
+  ImageF read_hdr() const;      // linear radiance (before exposure), RGBA float
+  ImageF read_display() const;  // after exposure and tone map, linear [0,1]
+  Image8 read_srgb8() const;    // 8-bit sRGB
+  // Copies the tone-mapped image to the context's default framebuffer (windows).
+  void present(int framebuffer_width, int framebuffer_height);
+
+  const PassTimings& timings() const;
+  std::uint64_t backend_draw_calls() const;  // the backend's own count, for tests
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience for batch use: headless context + renderer + one frame -> PNG.
+void render_to_png(Engine& engine, int width, int height, const std::string& path);
+
+}  // namespace orrery::render

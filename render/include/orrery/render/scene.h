@@ -1,0 +1,43 @@
+#pragma once
+// Scene assembly: the entities a host or a script creates (planet, camera, sun) and the
+// engine's standard systems. Names and conventions match the Lua API (issue 6):
+// planet-centred frame +Z north, +X (0,0), +Y (0, 90E); alt_m above the reference radius;
+// heading clockwise from north; pitch above the local horizontal; fov vertical.
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include "orrery/core/engine.h"
+
+namespace orrery::scene {
+
+// Adds the atmosphere and terrain systems (idempotent). create_* call it.
+void install_systems(Engine& engine);
+
+// Creates a planet from a preset: "earth", "earth-paper", "mars". Its name is the preset
+// name, or "<preset>#N" for the N-th planet of that preset. The first planet becomes the
+// active one. Throws orrery::Error for an unknown preset (naming the valid ones).
+Entity create_planet(Engine& engine, const std::string& preset);
+Entity active_planet(const Engine& engine);  // null_entity if none
+void set_active_planet(Engine& engine, Entity planet);
+
+struct CameraPose {
+  double lat_deg = 0, lon_deg = 0, alt_m = 1e7;
+  double heading_deg = 0, pitch_deg = 0, fov_deg = 60;
+};
+// Creates a camera over the active planet and makes it the active camera.
+Entity create_camera(Engine& engine, const CameraPose& pose);
+Entity create_camera_look_at(Engine& engine, const glm::dvec3& position_m,
+                             const glm::dvec3& look_at_m, double fov_deg);
+void set_camera_pose(Engine& engine, Entity camera, const CameraPose& pose);
+CameraPose camera_pose(const Engine& engine, Entity camera);
+Entity active_camera(const Engine& engine);
+void set_active_camera(Engine& engine, Entity camera);
+
+// The sun: one entity; direction towards the sun in the planet-centred frame.
+Entity sun(Engine& engine);  // created on first use, default direction +X
+void set_sun_direction(Engine& engine, const glm::dvec3& direction);
+// Zenith/azimuth (azimuth clockwise from north) at the active camera's ground point.
+void set_sun_zenith_azimuth(Engine& engine, double zenith_deg, double azimuth_deg);
+
+}  // namespace orrery::scene
