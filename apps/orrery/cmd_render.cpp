@@ -1,0 +1,80 @@
+// orrery render: renders scenes headlessly (EGL) to PNG and prints a timing table.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "command.h"
+#include "orrery/core/engine.h"
+#include "orrery/core/error.h"
+#include "orrery/core/file_util.h"
+#include "orrery/render/context.h"
+#include "orrery/render/paper_scenes.h"
+#include "orrery/render/renderer.h"
+
+namespace orrery::cli {
+namespace {
+
+const char* kUsage =
+    "usage: orrery render --out DIR [--scene NAME|all] [--width W] [--height H]\n"
+    "                     [--data-path DIR] [--list]\n"
+    "Renders the paper's Figure 4 views headlessly (EGL, no display needed) to DIR/NAME.png\n"
+    "(default all, 800x600) and prints precompute, per-pass and per-frame times.\n";
+
+int run_render(const std::vector<std::string>& argv) {
+  Args args(argv, {"out", "scene", "width", "height", "data-path"}, {"list"});
+  if (args.help()) {
+    std::fputs(kUsage, stdout);
+    return kOk;
+  }
+  if (args.flag("list")) {
+    for (const auto& s : scene::paper_scenes()) std::printf("%-24s %s\n", s.name.c_str(), s.title.c_str());
+    return kOk;
+  }
+  std::filesystem::path out = args.required("out");
+  int width = static_cast<int>(args.integer("width", 800, 1, 16384));
+  int height = static_cast<int>(args.integer("height", 600, 1, 16384));
+  std::string which = args.value_or("scene", "all");
+  std::vector<const scene::SceneDescription*> todo;
+  if (which == "all") {
+    for (const auto& s : scene::paper_scenes()) todo.push_back(&s);
+  } else if (const auto* s = scene::find_paper_scene(which)) {
+    todo.push_back(s);
+  } else {
+    std::string names;
+    for (const auto& s : scene::paper_scenes()) names += " " + s.name;
+    throw UsageError{"--scene '" + which + "' is not a scene; valid: all" + names};
+  }
+  ensure_writable_directory(out);
+  auto ctx = render::GlContext::create_headless();
+  std::printf("%-24s %12s %10s %10s %10s %10s\n", "scene", "precompute_ms", "sky_ms", "planet_ms", "tonemap_ms",
+              "frame_ms");
+  for (const auto* s : todo) {
+    Engine engine;
+    if (auto dp = args.value("data-path")) engine.data_path().prepend(*dp);
+    scene::build_scene(engine, *s);
+    auto t0 = std::chrono::steady_clock::now();
+    const FrameStats& st = engine.update(0.0);
+    double precompute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    (void)st;
+    render::Renderer renderer(engine, *ctx, render::RendererOptions{true});
+    renderer.draw(width, height);
+    auto path = out / (s->name + ".png");
+    write_png(path, renderer.read_srgb8());
+    const auto& t = renderer.timings();
+    auto ms = [&](const char* pass) {
+      auto it = t.cpu_ms.find(pass);
+      return it == t.cpu_ms.end() ? 0.0 : it->second;
+    };
+    std::printf("%-24s %12.1f %10.2f %10.2f %10.2f %10.2f\n", s->name.c_str(), precompute_ms, ms("sky"), ms("planet"),
+                ms("tonemap"), t.total_ms);
+    std::fflush(stdout);
+  }
+  std::printf("wrote %zu image(s) to %s (renderer: %s)\n", todo.size(), out.string().c_str(),
+              ctx->renderer().c_str());
+  return kOk;
+}
+
+CommandRegistrar reg{{"render", "render scenes headlessly to PNG", kUsage, run_render}};
+
+}  // namespace
+}  // namespace orrery::cli

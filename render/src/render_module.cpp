@@ -1,1 +1,0 @@
-namespace orrery::render { int module_marker() { return 0; } }

@@ -1,0 +1,166 @@
+#include "orrery/render/scene.h"
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "orrery/core/components.h"
+#include "orrery/core/error.h"
+#include "orrery/core/geo.h"
+
+namespace orrery::scene {
+
+namespace {
+struct SceneState {
+  bool systems_installed = false;
+};
+
+double reference_radius_for(const std::string& preset) {
+  // Earth: sea level coincides with the atmosphere's bottom radius (6360 km, the
+  // preset's), so the ocean surface is where the atmosphere starts (PAPER.md, Eqs. 9-12).
+  if (preset == "earth" || preset == "earth-paper") return 6360e3;
+  if (preset == "mars") return 3396e3;  // MOLA areoid mean equatorial radius
+  throw Error("unknown planet preset '" + preset + "'; valid: earth, earth-paper, mars");
+}
+}  // namespace
+
+void install_systems(Engine& engine) {
+  auto& st = engine.service<SceneState>();
+  if (st.systems_installed) return;
+  st.systems_installed = true;
+}
+
+Entity create_planet(Engine& engine, const std::string& preset) {
+  double radius = reference_radius_for(preset);
+  install_systems(engine);
+  Registry& reg = engine.registry();
+  int same = 0;
+  reg.each<Planet>([&](Entity, const Planet& p) { same += p.preset == preset; });
+  std::string name = same == 0 ? preset : preset + "#" + std::to_string(same + 1);
+  Entity e = reg.create();
+  reg.emplace<Planet>(e, Planet{name, preset, radius});
+  reg.emplace<Transform>(e, Transform{});
+  if (!reg.alive(engine.settings().active_planet)) set_active_planet(engine, e);
+  return e;
+}
+
+Entity active_planet(const Engine& engine) {
+  Entity p = engine.settings().active_planet;
+  return engine.registry().alive(p) ? p : null_entity;
+}
+
+void set_active_planet(Engine& engine, Entity planet) {
+  if (!engine.registry().has<Planet>(planet)) throw ContractError("set_active_planet: not a planet");
+  engine.patch_settings([&](SceneSettings& s) { s.active_planet = planet; });
+}
+
+static double planet_radius(const Engine& engine) {
+  Entity p = active_planet(engine);
+  return p.valid() ? engine.registry().get<Planet>(p).reference_radius_m : 6360e3;
+}
+
+static Transform transform_from_pose(const Engine& engine, const CameraPose& pose) {
+  double R = planet_radius(engine);
+  glm::dvec3 pos = geo::position_from_lat_lon_alt(geo::deg_to_rad(pose.lat_deg), geo::deg_to_rad(pose.lon_deg),
+                                                  pose.alt_m, R);
+  glm::dvec3 fwd = geo::direction_from_heading_pitch(pos, geo::deg_to_rad(pose.heading_deg),
+                                                     geo::deg_to_rad(pose.pitch_deg));
+  geo::Enu f = geo::enu_at(pos);
+  // Up hint: local up, unless looking straight up/down (then north).
+  glm::dvec3 hint = std::abs(glm::dot(fwd, f.up)) > 0.999 ? f.north : f.up;
+  return Transform{pos, geo::look_rotation(fwd, hint)};
+}
+
+static void validate_pose(const CameraPose& p) {
+  auto check = [](const char* name, double v, double lo, double hi) {
+    if (!std::isfinite(v) || v < lo || v > hi)
+      throw Error(std::string("camera.") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
+                  ", " + std::to_string(hi) + "]");
+  };
+  check("lat_deg", p.lat_deg, -90, 90);
+  check("lon_deg", p.lon_deg, -360, 360);
+  check("alt_m", p.alt_m, -1e5, 1e12);
+  check("heading_deg", p.heading_deg, -360, 360);
+  check("pitch_deg", p.pitch_deg, -90, 90);
+  check("fov_deg", p.fov_deg, 0.01, 179);
+}
+
+Entity create_camera(Engine& engine, const CameraPose& pose) {
+  validate_pose(pose);
+  Registry& reg = engine.registry();
+  Entity e = reg.create();
+  reg.emplace<Transform>(e, transform_from_pose(engine, pose));
+  reg.emplace<Camera>(e, Camera{pose.fov_deg, 0.1});
+  set_active_camera(engine, e);
+  return e;
+}
+
+Entity create_camera_look_at(Engine& engine, const glm::dvec3& position, const glm::dvec3& look_at, double fov_deg) {
+  glm::dvec3 fwd = look_at - position;
+  if (!(glm::length(fwd) > 0)) throw Error("camera: look_at equals position");
+  if (!(fov_deg >= 0.01 && fov_deg <= 179)) throw Error("camera.fov_deg = " + std::to_string(fov_deg) + " is outside [0.01, 179]");
+  Registry& reg = engine.registry();
+  Entity e = reg.create();
+  glm::dvec3 up = glm::length(position) > 0 ? glm::normalize(position) : glm::dvec3(0, 0, 1);
+  if (std::abs(glm::dot(glm::normalize(fwd), up)) > 0.999) up = glm::dvec3(0, 0, 1);
+  reg.emplace<Transform>(e, Transform{position, geo::look_rotation(fwd, up)});
+  reg.emplace<Camera>(e, Camera{fov_deg, 0.1});
+  set_active_camera(engine, e);
+  return e;
+}
+
+void set_camera_pose(Engine& engine, Entity camera, const CameraPose& pose) {
+  validate_pose(pose);
+  engine.registry().replace<Transform>(camera, transform_from_pose(engine, pose));
+  engine.registry().patch<Camera>(camera, [&](Camera& c) { c.fov_y_deg = pose.fov_deg; });
+}
+
+CameraPose camera_pose(const Engine& engine, Entity camera) {
+  const Transform& t = engine.registry().get<Transform>(camera);
+  const Camera& c = engine.registry().get<Camera>(camera);
+  auto lla = geo::lat_lon_alt_from_position(t.position_m, planet_radius(engine));
+  glm::dvec3 fwd = t.orientation * glm::dvec3(0, 0, -1);
+  geo::Enu f = geo::enu_at(t.position_m);
+  double pitch = std::asin(std::clamp(glm::dot(fwd, f.up), -1.0, 1.0));
+  double heading = std::atan2(glm::dot(fwd, f.east), glm::dot(fwd, f.north));
+  return CameraPose{geo::rad_to_deg(lla.lat_rad), geo::rad_to_deg(lla.lon_rad), lla.alt_m,
+                    geo::rad_to_deg(heading), geo::rad_to_deg(pitch), c.fov_y_deg};
+}
+
+Entity active_camera(const Engine& engine) {
+  Entity c = engine.settings().active_camera;
+  return engine.registry().alive(c) ? c : null_entity;
+}
+
+void set_active_camera(Engine& engine, Entity camera) {
+  if (!engine.registry().has<Camera>(camera)) throw ContractError("set_active_camera: not a camera");
+  engine.patch_settings([&](SceneSettings& s) { s.active_camera = camera; });
+}
+
+Entity sun(Engine& engine) {
+  Entity s = engine.settings().sun;
+  if (engine.registry().alive(s)) return s;
+  s = engine.registry().create();
+  engine.registry().emplace<Sun>(s, Sun{glm::dvec3(1, 0, 0)});
+  engine.patch_settings([&](SceneSettings& st) { st.sun = s; });
+  return s;
+}
+
+void set_sun_direction(Engine& engine, const glm::dvec3& d) {
+  double len = glm::length(d);
+  if (!std::isfinite(len) || len == 0) throw Error("sun.direction must be a finite non-zero vector");
+  engine.registry().replace<Sun>(sun(engine), Sun{d / len});
+}
+
+void set_sun_zenith_azimuth(Engine& engine, double zenith_deg, double azimuth_deg) {
+  if (!std::isfinite(zenith_deg) || zenith_deg < 0 || zenith_deg > 180)
+    throw Error("sun.zenith_deg = " + std::to_string(zenith_deg) + " is outside [0, 180]");
+  if (!std::isfinite(azimuth_deg)) throw Error("sun.azimuth_deg must be finite");
+  Entity cam = active_camera(engine);
+  glm::dvec3 at = cam.valid() ? engine.registry().get<Transform>(cam).position_m : glm::dvec3(1, 0, 0);
+  if (glm::length(at) == 0) at = glm::dvec3(1, 0, 0);
+  set_sun_direction(engine, geo::direction_from_zenith_azimuth(at, geo::deg_to_rad(zenith_deg),
+                                                               geo::deg_to_rad(azimuth_deg)));
+}
+
+}  // namespace orrery::scene
