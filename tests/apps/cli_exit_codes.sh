@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Exit status: 0 success, 1 run-time failure, 2 usage error (which also prints the usage).
+set -u
+orrery="$1"
+fail=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+expect() {  # expect CODE DESCRIPTION -- command...
+  local want=$1 what=$2; shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "FAIL: $what: exit $got, want $want"; cat "$tmp/err"; fail=1
+  else
+    echo "ok: $what"
+  fi
+}
+expect 0 "--version" -- "$orrery" --version
+grep -q "^orrery [0-9]" "$tmp/out" || { echo "FAIL: --version output"; fail=1; }
+expect 0 "--help" -- "$orrery" --help
+grep -q "render" "$tmp/out" || { echo "FAIL: --help lists render"; fail=1; }
+expect 2 "no arguments" -- "$orrery"
+expect 2 "unknown command" -- "$orrery" frobnicate
+grep -q "usage:" "$tmp/err" || { echo "FAIL: unknown command prints usage"; fail=1; }
+expect 2 "unknown option" -- "$orrery" render --out "$tmp/o" --bogus
+grep -q "usage: orrery render" "$tmp/err" || { echo "FAIL: usage printed"; fail=1; }
+expect 2 "missing --out" -- "$orrery" render
+expect 2 "bad width" -- "$orrery" render --out "$tmp/o" --width 0
+expect 2 "bad scene" -- "$orrery" render --out "$tmp/o" --scene nowhere
+touch "$tmp/file"
+expect 1 "output dir is a file" -- "$orrery" render --out "$tmp/file" --scene earth_space --width 16 --height 16
+grep -q "not a directory" "$tmp/err" || { echo "FAIL: message names the problem"; cat "$tmp/err"; fail=1; }
+expect 0 "render one scene" -- "$orrery" render --out "$tmp/o" --scene earth_space --width 32 --height 24
+[ -s "$tmp/o/earth_space.png" ] || { echo "FAIL: PNG written"; fail=1; }
+ls -a "$tmp/o" | grep -q tmp && { echo "FAIL: temporary file left behind"; fail=1; }
+exit $fail

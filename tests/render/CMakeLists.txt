@@ -1,0 +1,3 @@
+orrery_add_test(NAME test_render
+  SOURCES test_gl_basic.cpp test_shader_library.cpp
+  DEPS orrery::render orrery::core LABELS "render;gl")

@@ -1,0 +1,79 @@
+// Real OpenGL through headless EGL (Mesa llvmpipe here): renders a known scene and checks
+// pixels. A machine without a GL context fails this test; it does not skip.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "orrery/core/engine.h"
+#include "orrery/render/context.h"
+#include "orrery/render/renderer.h"
+#include "orrery/render/scene.h"
+
+using namespace orrery;
+
+namespace {
+std::unique_ptr<render::GlContext>& context() {
+  static std::unique_ptr<render::GlContext> ctx = render::GlContext::create_headless();
+  return ctx;
+}
+}  // namespace
+
+TEST(GlBasic, ContextIs45Core) {
+  auto& ctx = context();
+  ASSERT_TRUE(ctx);
+  std::string v = ctx->version();
+  EXPECT_GE(v.size(), 3u);
+  EXPECT_TRUE(v.rfind("4.5", 0) == 0 || v.rfind("4.6", 0) == 0) << v;
+}
+
+// A planet straight ahead, lit from behind the camera: centre bright, corners black space.
+TEST(GlBasic, RendersLitSphereOnBlack) {
+  Engine engine;
+  Entity planet = scene::create_planet(engine, "mars");
+  (void)planet;
+  scene::create_camera(engine, {0, 0, 1e7, 0, -90, 40});
+  scene::set_sun_direction(engine, {1, 0, 0});  // sun behind the camera
+  engine.update(0);
+  render::Renderer r(engine, *context());
+  r.draw(64, 48);
+  ImageF hdr = r.read_hdr();
+  ASSERT_EQ(hdr.width, 64);
+  ASSERT_EQ(hdr.height, 48);
+  for (float v : hdr.rgba) ASSERT_TRUE(std::isfinite(v));
+  const float* c = hdr.pixel(32, 24);
+  // Lambert: albedo 0.3 / pi * E * cos(0) per channel.
+  EXPECT_NEAR(c[0], 0.3f / 3.14159265f * 1.474f, 2e-3f);
+  EXPECT_NEAR(c[2], 0.3f / 3.14159265f * 1.91198f, 2e-3f);
+  const float* corner = hdr.pixel(0, 0);
+  EXPECT_EQ(corner[0], 0.0f);
+  EXPECT_EQ(corner[1], 0.0f);
+  Image8 img = r.read_srgb8();
+  EXPECT_GT(img.data[(24 * 64 + 32) * 4], 100);
+  EXPECT_EQ(img.data[0], 0);
+  EXPECT_TRUE(engine.last_stats().draw_calls >= 2);
+  EXPECT_EQ(r.backend_draw_calls(), 2u);
+}
+
+// Reversed-Z float depth: a camera 2 m above the ground still resolves the surface, and one
+// at 1e8 m still sees the planet.
+TEST(GlBasic, NearAndFarViewsAreStable) {
+  for (double alt : {2.0, 1e8}) {
+    Engine engine;
+    scene::create_planet(engine, "earth");
+    scene::create_camera(engine, {0, 0, alt, 0, -90, alt > 1e7 ? 10.0 : 60.0});
+    scene::set_sun_direction(engine, {1, 0, 0});
+    engine.update(0);
+    render::Renderer r(engine, *context());
+    r.draw(32, 32);
+    ImageF hdr = r.read_hdr();
+    const float* c = hdr.pixel(16, 16);
+    EXPECT_GT(c[0], 0.05f) << "alt " << alt;
+  }
+}
+
+TEST(GlBasic, InvalidSizeIsAnError) {
+  Engine engine;
+  render::Renderer r(engine, *context());
+  EXPECT_THROW(r.draw(0, 10), Error);
+  EXPECT_THROW((void)r.read_hdr(), Error);
+}
