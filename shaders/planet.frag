@@ -1,16 +1,39 @@
 #version 450 core
-// Planet pass. Without an atmosphere: sunlight * cos(omega) * albedo / pi (Eqs. 9-12 with
-// T = 1). With one, ORRERY_ATMOSPHERE adds attenuation and in-scattering (Eq. 8).
+// Planet pass: terrain lighting (Eqs. 9-12, Lambertian with albedo / pi) plus aerial
+// perspective. ATMOSPHERE_MODE: 0 none (T = 1), 2 per-fragment ray marching of Eq. 5,
+// 3 per-vertex ray marching (values interpolated). Mode 1, the precomputed tables
+// (Eq. 8), is planet_tables.frag.
+#ifndef ATMOSPHERE_MODE
+#define ATMOSPHERE_MODE 0
+#endif
+#include "common/view.glsl"
+#include "atmosphere/raymarch.glsl"
 in vec3 v_position_rel;
 in vec3 v_normal;
 in vec3 v_albedo;
-uniform vec3 u_sun_direction;     // towards the sun, world frame
-uniform vec3 u_sun_irradiance;    // W m^-2 per channel (relative units)
+#if ATMOSPHERE_MODE == 3
+in vec3 v_inscatter;
+in vec3 v_transmittance;
+in vec3 v_sun_transmittance;
+#endif
 out vec4 out_radiance;
 const float kPi = 3.14159265358979;
 void main() {
   vec3 n = normalize(v_normal);
   float cos_omega = max(dot(n, u_sun_direction), 0.0);
-  vec3 radiance = v_albedo / kPi * u_sun_irradiance * cos_omega;
-  out_radiance = vec4(radiance, 1.0);
+  vec3 reflected = v_albedo / kPi * u_sun_irradiance * cos_omega;
+#if ATMOSPHERE_MODE == 0
+  out_radiance = vec4(reflected, 1.0);
+#elif ATMOSPHERE_MODE == 2
+  float d = length(v_position_rel);
+  vec3 dir = v_position_rel / d;
+  vec3 ground_p = u_camera_position + v_position_rel;
+  vec3 tau_sun = rm_optical_depth_to_sun(ground_p + n * 1.0, u_sun_direction);
+  vec3 t_sun = tau_sun.x < 0.0 ? vec3(0.0) : exp(-tau_sun);
+  vec3 t_view;
+  vec3 inscatter = raymarch_radiance(u_camera_position, dir, d, u_sun_direction, t_view);
+  out_radiance = vec4(reflected * t_sun * t_view + inscatter * u_sun_irradiance, 1.0);
+#else
+  out_radiance = vec4(reflected * v_sun_transmittance * v_transmittance + v_inscatter * u_sun_irradiance, 1.0);
+#endif
 }

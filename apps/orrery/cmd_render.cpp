@@ -16,12 +16,14 @@ namespace {
 
 const char* kUsage =
     "usage: orrery render --out DIR [--scene NAME|all] [--width W] [--height H]\n"
-    "                     [--data-path DIR] [--list]\n"
+    "                     [--method tables|raymarch-fragment|raymarch-vertex]\n"
+    "                     [--view-samples N] [--light-samples N] [--data-path DIR] [--list]\n"
     "Renders the paper's Figure 4 views headlessly (EGL, no display needed) to DIR/NAME.png\n"
     "(default all, 800x600) and prints precompute, per-pass and per-frame times.\n";
 
 int run_render(const std::vector<std::string>& argv) {
-  Args args(argv, {"out", "scene", "width", "height", "data-path"}, {"list"});
+  Args args(argv, {"out", "scene", "width", "height", "data-path", "method", "view-samples", "light-samples"},
+            {"list"});
   if (args.help()) {
     std::fputs(kUsage, stdout);
     return kOk;
@@ -44,6 +46,15 @@ int run_render(const std::vector<std::string>& argv) {
     for (const auto& s : scene::paper_scenes()) names += " " + s.name;
     throw UsageError{"--scene '" + which + "' is not a scene; valid: all" + names};
   }
+  render::RendererOptions options;
+  options.measure_passes = true;
+  std::string method = args.value_or("method", "tables");
+  if (method == "tables") options.method = render::AtmosphereMethod::tables;
+  else if (method == "raymarch-fragment") options.method = render::AtmosphereMethod::raymarch_fragment;
+  else if (method == "raymarch-vertex") options.method = render::AtmosphereMethod::raymarch_vertex;
+  else throw UsageError{"--method '" + method + "' is not one of tables, raymarch-fragment, raymarch-vertex"};
+  options.view_samples = static_cast<int>(args.integer("view-samples", 32, 1, 4096));
+  options.light_samples = static_cast<int>(args.integer("light-samples", 8, 1, 4096));
   ensure_writable_directory(out);
   auto ctx = render::GlContext::create_headless();
   std::printf("%-24s %12s %10s %10s %10s %10s\n", "scene", "precompute_ms", "sky_ms", "planet_ms", "tonemap_ms",
@@ -56,7 +67,7 @@ int run_render(const std::vector<std::string>& argv) {
     const FrameStats& st = engine.update(0.0);
     double precompute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     (void)st;
-    render::Renderer renderer(engine, *ctx, render::RendererOptions{true});
+    render::Renderer renderer(engine, *ctx, options);
     renderer.draw(width, height);
     auto path = out / (s->name + ".png");
     write_png(path, renderer.read_srgb8());

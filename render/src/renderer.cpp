@@ -10,6 +10,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "gl_util.h"
+#include "orrery/atmosphere/parameters.h"
 #include "orrery/core/components.h"
 #include "orrery/core/error.h"
 #include "orrery/core/geo.h"
@@ -29,9 +30,10 @@ struct Renderer::Impl {
 
   gl::Texture hdr_color, depth, display_color;
   gl::Framebuffer hdr_fbo, display_fbo;
-  gl::Program planet_program, tonemap_program;
+  gl::Program tonemap_program;
+  std::map<std::string, gl::Program> programs;  // compiled on first use, by variant
   gl::VertexArray empty_vao;
-  PlanetMeshGpu planet_mesh;
+  PlanetMeshGpu planet_mesh, sky_mesh;
   PassTimings timings;
   std::uint64_t draw_calls = 0;
 
@@ -39,10 +41,56 @@ struct Renderer::Impl {
     ctx.make_current();
     if (epoxy_gl_version() < 45)
       throw Error("OpenGL 4.5 core is required; the context offers " + std::to_string(epoxy_gl_version()));
-    planet_program = gl::Program("planet.vert", "planet.frag");
     tonemap_program = gl::Program("fullscreen.vert", "tonemap.frag");
     empty_vao = gl::make_vertex_array();
     planet_mesh.init();
+    sky_mesh.init();
+  }
+
+  const gl::Program& program(const std::string& vs, const std::string& fs, const std::string& defines = "") {
+    std::string key = vs + "|" + fs + "|" + defines;
+    auto it = programs.find(key);
+    if (it == programs.end()) it = programs.emplace(key, gl::Program(vs, fs, defines)).first;
+    return it->second;
+  }
+
+  // Per-frame view uniforms (common/view.glsl).
+  struct ViewUniforms {
+    glm::mat4 view_projection;
+    glm::vec3 camera_position;
+    glm::mat3 camera_to_world;
+    glm::vec2 tan_half_fov;
+    glm::vec3 sun_direction;
+    glm::vec3 sun_irradiance;
+    float sun_angular_radius;
+  };
+
+  static void set_view_uniforms(const gl::Program& p, const ViewUniforms& v) {
+    glUseProgram(p.id());
+    glUniformMatrix4fv(p.uniform("u_view_projection"), 1, GL_FALSE, glm::value_ptr(v.view_projection));
+    glUniform3fv(p.uniform("u_camera_position"), 1, glm::value_ptr(v.camera_position));
+    glUniformMatrix3fv(p.uniform("u_camera_to_world"), 1, GL_FALSE, glm::value_ptr(v.camera_to_world));
+    glUniform2fv(p.uniform("u_tan_half_fov"), 1, glm::value_ptr(v.tan_half_fov));
+    glUniform3fv(p.uniform("u_sun_direction"), 1, glm::value_ptr(v.sun_direction));
+    glUniform3fv(p.uniform("u_sun_irradiance"), 1, glm::value_ptr(v.sun_irradiance));
+    glUniform1f(p.uniform("u_sun_angular_radius_rad"), v.sun_angular_radius);
+  }
+
+  void set_raymarch_uniforms(const gl::Program& p, const atmosphere::AtmosphereParameters& a) {
+    auto v3 = [&](const char* n, const glm::dvec3& x) { glUniform3f(p.uniform(n), float(x.x), float(x.y), float(x.z)); };
+    glUniform1f(p.uniform("u_bottom_radius_m"), float(a.bottom_radius_m));
+    glUniform1f(p.uniform("u_top_radius_m"), float(a.top_radius_m));
+    v3("u_rayleigh_scattering", a.rayleigh.scattering);
+    glUniform1f(p.uniform("u_rayleigh_scale_height_m"), float(a.rayleigh.scale_height_m));
+    v3("u_mie_scattering", a.mie.scattering);
+    v3("u_mie_extinction", a.mie.extinction);
+    glUniform1f(p.uniform("u_mie_scale_height_m"), float(a.mie.scale_height_m));
+    glUniform1f(p.uniform("u_mie_g"), float(a.mie.g));
+    v3("u_absorption_extinction", a.absorption.enabled ? a.absorption.extinction : glm::dvec3(0));
+    glUniform1f(p.uniform("u_absorption_center_m"), float(a.absorption.center_m));
+    glUniform1f(p.uniform("u_absorption_width_m"), a.absorption.enabled ? float(a.absorption.width_m) : 0.0f);
+    glUniform1i(p.uniform("u_view_samples"), options.view_samples);
+    glUniform1i(p.uniform("u_light_samples"), options.light_samples);
   }
 
   void ensure_targets(int w, int h) {
@@ -109,36 +157,95 @@ struct Renderer::Impl {
     } else if (!reg.try_get<Planet>(planet)) {
       stats.pass_reasons["planet"] = "skipped: no active planet";
     } else {
-      auto t0 = clock_type::now();
       const Planet& p = reg.get<Planet>(planet);
       glm::dvec3 planet_pos = reg.has<Transform>(planet) ? reg.get<Transform>(planet).position_m : glm::dvec3(0);
       glm::dvec3 cam_rel_planet = cam_tf->position_m - planet_pos;
       glm::dvec3 sun_dir(0, 0, 1);
       if (const Sun* s = reg.try_get<Sun>(settings.sun)) sun_dir = glm::normalize(s->direction);
+      atmosphere::AtmosphereParameters atmo = planet_atmosphere(engine, planet);
+      bool has_atmosphere = !atmo.empty();
 
-      glm::dmat4 vp = reversed_z_infinite_projection(geo::deg_to_rad(cam_c->fov_y_deg),
-                                                     static_cast<double>(w) / h, cam_c->near_m) *
-                      view_rotation(cam_tf->orientation);
-      glm::mat4 vpf(vp);
+      double fov = geo::deg_to_rad(cam_c->fov_y_deg), aspect = static_cast<double>(w) / h;
+      ViewUniforms vu;
+      vu.view_projection = glm::mat4(reversed_z_infinite_projection(fov, aspect, cam_c->near_m) *
+                                     view_rotation(cam_tf->orientation));
+      vu.camera_position = glm::vec3(cam_rel_planet);
+      vu.camera_to_world = glm::mat3(glm::mat3_cast(glm::quat(cam_tf->orientation)));
+      vu.tan_half_fov = glm::vec2(std::tan(fov / 2) * aspect, std::tan(fov / 2));
+      vu.sun_direction = glm::vec3(sun_dir);
+      vu.sun_irradiance = glm::vec3(atmo.sun_irradiance);
+      vu.sun_angular_radius = float(atmo.sun_angular_radius_rad);
 
-      planet_mesh.update_sphere(p.reference_radius_m, cam_rel_planet, glm::vec3(0.3f, 0.3f, 0.3f));
-      glEnable(GL_DEPTH_TEST);
-      glDepthFunc(GL_GREATER);
-      glEnable(GL_CULL_FACE);
-      glCullFace(GL_BACK);
-      glUseProgram(planet_program.id());
-      glUniformMatrix4fv(planet_program.uniform("u_view_projection"), 1, GL_FALSE, glm::value_ptr(vpf));
-      glUniform3f(planet_program.uniform("u_sun_direction"), float(sun_dir.x), float(sun_dir.y), float(sun_dir.z));
-      glUniform3f(planet_program.uniform("u_sun_irradiance"), 1.474f, 1.8504f, 1.91198f);
-      planet_mesh.draw();
-      ++draw_calls;
-      stats.draw_calls += 1;
-      stats.triangles += planet_mesh.triangle_count();
-      stats.passes_run.push_back("planet");
-      stats.pass_reasons["planet"] = "drawn: tessellated sphere";
-      glDisable(GL_CULL_FACE);
-      glDisable(GL_DEPTH_TEST);
-      finish_pass("planet", t0);
+      int mode = !has_atmosphere ? 0
+                 : options.method == AtmosphereMethod::tables           ? 1
+                 : options.method == AtmosphereMethod::raymarch_fragment ? 2
+                                                                          : 3;
+      if (mode == 1 && !tables_available()) mode = 0;  // tables not built for this planet
+
+      // Planet pass (back-face culled).
+      {
+        auto t0 = clock_type::now();
+        planet_mesh.update_sphere(p.reference_radius_m, cam_rel_planet, glm::vec3(0.3f, 0.3f, 0.3f),
+                                  options.planet_rings, options.planet_segments);
+        const gl::Program& prog = program("planet.vert", mode == 1 ? "planet_tables.frag" : "planet.frag",
+                                          "#define ATMOSPHERE_MODE " + std::to_string(mode) + "\n");
+        set_view_uniforms(prog, vu);
+        if (mode >= 2) set_raymarch_uniforms(prog, atmo);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_GREATER);
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_BACK);
+        planet_mesh.draw();
+        ++draw_calls;
+        stats.draw_calls += 1;
+        stats.triangles += planet_mesh.triangle_count();
+        stats.passes_run.push_back("planet");
+        stats.pass_reasons["planet"] = std::string("drawn: tessellated sphere, atmosphere ") +
+                                       (mode == 0 ? "none" : mode == 1 ? "tables" : mode == 2 ? "ray-marched per fragment" : "ray-marched per vertex");
+        glDisable(GL_CULL_FACE);
+        finish_pass("planet", t0);
+      }
+
+      // Sky pass: only where the planet did not cover the pixel (depth still at infinity).
+      if (!has_atmosphere) {
+        stats.pass_reasons["sky"] = "skipped: the planet has no atmosphere";
+      } else if (mode == 0) {
+        stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
+      } else {
+        auto t0 = clock_type::now();
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_GEQUAL);
+        glDepthMask(GL_FALSE);
+        if (mode == 3 || options.sky_geometry == SkyGeometry::sphere) {
+          // The paper's sky sphere just inside the outer boundary, front faces culled.
+          sky_mesh.update_sphere(atmo.top_radius_m * 0.9999, cam_rel_planet, glm::vec3(0), options.sky_rings,
+                                 options.sky_segments);
+          const gl::Program& prog = mode == 3 ? program("sky_sphere_vertex.vert", "sky_sphere_vertex.frag")
+                                              : program("sky_sphere_vertex.vert", "sky_sphere_vertex.frag");
+          set_view_uniforms(prog, vu);
+          set_raymarch_uniforms(prog, atmo);
+          glEnable(GL_CULL_FACE);
+          glCullFace(glm::length(cam_rel_planet) < atmo.top_radius_m * 0.9999 ? GL_FRONT : GL_BACK);
+          sky_mesh.draw();
+          glDisable(GL_CULL_FACE);
+          stats.triangles += sky_mesh.triangle_count();
+        } else {
+          const gl::Program& prog = mode == 2 ? program("fullscreen.vert", "sky_raymarch.frag")
+                                              : program("fullscreen.vert", "sky_tables.frag");
+          set_view_uniforms(prog, vu);
+          if (mode == 2) set_raymarch_uniforms(prog, atmo);
+          glBindVertexArray(empty_vao.id());
+          glDrawArrays(GL_TRIANGLES, 0, 3);
+          stats.triangles += 1;
+        }
+        glDepthMask(GL_TRUE);
+        glDisable(GL_DEPTH_TEST);
+        ++draw_calls;
+        stats.draw_calls += 1;
+        stats.passes_run.push_back("sky");
+        stats.pass_reasons["sky"] = "drawn: planet has an atmosphere";
+        finish_pass("sky", t0);
+      }
     }
 
     // Tone map into the display target.
@@ -167,6 +274,13 @@ struct Renderer::Impl {
     stats.times_ms["render"] += timings.total_ms;
   }
 
+  bool tables_available() const { return false; }  // set once atmosphere tables are uploaded
+
+  static atmosphere::AtmosphereParameters planet_atmosphere(const Engine& e, Entity planet) {
+    const Planet& p = e.registry().get<Planet>(planet);
+    return atmosphere::is_preset(p.preset) ? atmosphere::preset(p.preset) : atmosphere::AtmosphereParameters{};
+  }
+
   ImageF read(GLuint texture) const {
     ImageF img;
     img.width = width;
@@ -180,6 +294,15 @@ struct Renderer::Impl {
     return img;
   }
 };
+
+const char* to_string(AtmosphereMethod m) {
+  switch (m) {
+    case AtmosphereMethod::tables: return "tables";
+    case AtmosphereMethod::raymarch_fragment: return "raymarch-fragment";
+    case AtmosphereMethod::raymarch_vertex: return "raymarch-vertex";
+  }
+  return "?";
+}
 
 Renderer::Renderer(Engine& engine, GlContext& ctx, RendererOptions options)
     : impl_(std::make_unique<Impl>(engine, ctx, options)) {}

@@ -19,9 +19,25 @@ struct PassTimings {
   double total_ms = 0.0;
 };
 
+// How the atmosphere is evaluated. `tables` is the paper's method (precomputed tables,
+// per-fragment lookups, Eq. 8); the ray marchers integrate Eq. 5 directly, per fragment
+// or per vertex (O'Neil 2005), as the baseline of the paper's Table 2.
+enum class AtmosphereMethod { tables, raymarch_fragment, raymarch_vertex };
+enum class SkyGeometry { fullscreen, sphere };  // sphere: the paper's front-face-culled shell
+
 struct RendererOptions {
   bool measure_passes = false;  // glFinish after each pass so CPU timings are per pass
+  AtmosphereMethod method = AtmosphereMethod::tables;
+  SkyGeometry sky_geometry = SkyGeometry::fullscreen;
+  int view_samples = 32;        // ray marchers only
+  int light_samples = 8;
+  int planet_rings = 128;       // tessellated sphere (until terrain, or far away)
+  int planet_segments = 256;
+  int sky_rings = 128;          // sky sphere (SkyGeometry::sphere or raymarch_vertex)
+  int sky_segments = 128;
 };
+
+const char* to_string(AtmosphereMethod m);
 
 class Renderer {
  public:

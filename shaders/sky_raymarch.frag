@@ -1,0 +1,15 @@
+#version 450 core
+// Sky by per-fragment ray marching of Eq. 5 (the Table 2 baseline at equal image quality).
+#include "common/view.glsl"
+#include "atmosphere/raymarch.glsl"
+in vec2 v_ndc;
+out vec4 out_radiance;
+void main() {
+  vec3 dir = view_ray_from_ndc(v_ndc);
+  vec3 t;
+  vec3 l = raymarch_radiance(u_camera_position, dir, 1e30, u_sun_direction, t);
+  vec3 radiance = l * u_sun_irradiance;
+  vec2 ground = rm_sphere(u_camera_position, dir, u_bottom_radius_m);
+  if (!(ground.x > 0.0)) radiance += sun_disc_radiance(dir) * t;
+  out_radiance = vec4(radiance, 1.0);
+}
