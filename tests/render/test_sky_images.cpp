@@ -1,0 +1,127 @@
+// Image tests of the paper's look, rendered headlessly at small sizes for every method:
+// blue zenith at noon, red-orange sunset horizon, black space, a glowing limb, no NaN/Inf.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "orrery/core/engine.h"
+#include "orrery/core/geo.h"
+#include "orrery/render/camera_math.h"
+#include "orrery/render/context.h"
+#include "orrery/render/renderer.h"
+#include "orrery/render/scene.h"
+
+using namespace orrery;
+
+namespace {
+
+render::GlContext& context() {
+  static std::unique_ptr<render::GlContext> ctx = render::GlContext::create_headless();
+  return *ctx;
+}
+
+struct Shot {
+  ImageF hdr;
+  FrameStats stats;
+};
+
+Shot shoot(render::AtmosphereMethod method, const std::string& planet, const scene::CameraPose& pose,
+           double sun_zenith_deg, double sun_azimuth_deg, int w = 48, int h = 36) {
+  Engine engine;
+  scene::create_planet(engine, planet);
+  scene::create_camera(engine, pose);
+  scene::set_sun_zenith_azimuth(engine, sun_zenith_deg, sun_azimuth_deg);
+  engine.update(0);
+  render::RendererOptions opt;
+  opt.method = method;
+  opt.view_samples = 24;
+  opt.light_samples = 6;
+  render::Renderer r(engine, context(), opt);
+  r.draw(w, h);
+  Shot s{r.read_hdr(), engine.last_stats()};
+  for (float v : s.hdr.rgba) EXPECT_TRUE(std::isfinite(v) && v >= 0.0f) << "bad pixel value " << v;
+  return s;
+}
+
+class SkyImages : public ::testing::TestWithParam<render::AtmosphereMethod> {};
+
+TEST_P(SkyImages, ZenithAtNoonIsBlue) {
+  // Looking straight up from 100 m, sun 30 degrees from the zenith (behind the view's edge).
+  Shot s = shoot(GetParam(), "earth", {45, 0, 100, 0, 90, 30}, 30, 180);
+  const float* c = s.hdr.pixel(24, 18);
+  EXPECT_GT(c[2], c[1]) << "b > g";
+  EXPECT_GT(c[1], c[0]) << "g > r";
+  EXPECT_GT(c[2], 0.01f);
+}
+
+TEST_P(SkyImages, HorizonAtSunsetIsRedOrange) {
+  // Looking at the horizon towards a sun 1 degree above it.
+  Shot s = shoot(GetParam(), "earth", {0, 0, 200, 90, 2, 40}, 89, 90);
+  // Average a band just above the horizon (rows above the centre), away from the sun disc.
+  double r = 0, g = 0, b = 0;
+  for (int y = 12; y < 17; ++y)
+    for (int x = 2; x < 14; ++x) {
+      const float* p = s.hdr.pixel(x, y);
+      r += p[0];
+      g += p[1];
+      b += p[2];
+    }
+  EXPECT_GT(r, g) << "red over green";
+  EXPECT_GT(g, b) << "green over blue (orange, not pink)";
+}
+
+TEST_P(SkyImages, SpaceIsBlackAndTheLimbGlows) {
+  // From 2.5e7 m, a narrow view centred on the limb (sun behind the camera): the row
+  // through the centre crosses from the disc over the glowing limb into black space.
+  Engine engine;
+  scene::create_planet(engine, "earth");
+  glm::dvec3 cam(6360e3 + 2.5e7, 0, 0);
+  glm::dvec3 limb(0, 6360e3 + 15e3, 0);
+  Entity c = scene::create_camera_look_at(engine, cam, limb, 1.0);
+  scene::set_sun_direction(engine, glm::normalize(cam + glm::dvec3(0, 0, 1e7)));
+  engine.update(0);
+  render::RendererOptions opt;
+  opt.method = GetParam();
+  opt.view_samples = 24;
+  opt.light_samples = 6;
+  render::Renderer r(engine, context(), opt);
+  const int n = 96;
+  r.draw(n, n);
+  ImageF hdr = r.read_hdr();
+  for (float v : hdr.rgba) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+  const glm::dquat q = engine.registry().get<Transform>(c).orientation;
+  int y = n / 2, last_ground = -1, first_ground = n;
+  std::vector<bool> ground(n);
+  for (int x = 0; x < n; ++x) {
+    glm::dvec3 d = render::pixel_ray(q, geo::deg_to_rad(1.0), n, n, x, y);
+    double b = glm::dot(cam, d), cc = glm::dot(cam, cam) - 6360e3 * 6360e3;
+    ground[x] = b * b - cc > 0 && b < 0;
+    if (ground[x]) last_ground = std::max(last_ground, x), first_ground = std::min(first_ground, x);
+  }
+  ASSERT_GE(last_ground, 0) << "the disc is in view";
+  ASSERT_LT(last_ground - first_ground + 1, n) << "space is in view";
+  // The disc's edge pixel, the brightest sky pixel (the limb) and the farthest space pixel.
+  int edge = first_ground == 0 ? last_ground : first_ground;
+  int far_space = first_ground == 0 ? n - 1 : 0;
+  float limb = 0.0f;
+  for (int x = 0; x < n; ++x)
+    if (!ground[x]) limb = std::max(limb, hdr.pixel(x, y)[2]);
+  const float* space = hdr.pixel(far_space, 0);  // top corner beyond the atmosphere
+  EXPECT_LT(space[0] + space[1] + space[2], 1e-6f) << "space is black";
+  EXPECT_GT(limb, 20.0f * (hdr.pixel(far_space, y)[2] + 1e-6f)) << "limb brighter than space";
+  EXPECT_GT(limb, hdr.pixel(edge, y)[2]) << "limb brighter than the disc's edge";
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, SkyImages,
+                         ::testing::Values(render::AtmosphereMethod::raymarch_fragment,
+                                           render::AtmosphereMethod::raymarch_vertex),
+                         [](const auto& info) {
+                           std::string s = render::to_string(info.param);
+                           for (auto& ch : s)
+                             if (ch == '-') ch = '_';
+                           return s;
+                         });
+
+}  // namespace
