@@ -102,7 +102,8 @@ Entity create_camera_look_at(Engine& engine, const glm::dvec3& position, const g
   Registry& reg = engine.registry();
   Entity e = reg.create();
   glm::dvec3 up = glm::length(position) > 0 ? glm::normalize(position) : glm::dvec3(0, 0, 1);
-  if (std::abs(glm::dot(glm::normalize(fwd), up)) > 0.999) up = glm::dvec3(0, 0, 1);
+  // Local up as the hint, unless the view is within ~25 degrees of it (then +Z, north).
+  if (std::abs(glm::dot(glm::normalize(fwd), up)) > 0.9) up = glm::dvec3(0, 0, 1);
   reg.emplace<Transform>(e, Transform{position, geo::look_rotation(fwd, up)});
   reg.emplace<Camera>(e, Camera{fov_deg, 0.1});
   set_active_camera(engine, e);
