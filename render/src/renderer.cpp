@@ -163,7 +163,7 @@ struct Renderer::Impl {
       glm::dvec3 sun_dir(0, 0, 1);
       if (const Sun* s = reg.try_get<Sun>(settings.sun)) sun_dir = glm::normalize(s->direction);
       atmosphere::AtmosphereParameters atmo = planet_atmosphere(engine, planet);
-      bool has_atmosphere = !atmo.empty();
+      bool has_atmosphere = !atmo.empty() && options.method != AtmosphereMethod::none;
 
       double fov = geo::deg_to_rad(cam_c->fov_y_deg), aspect = static_cast<double>(w) / h;
       ViewUniforms vu;
@@ -208,7 +208,9 @@ struct Renderer::Impl {
 
       // Sky pass: only where the planet did not cover the pixel (depth still at infinity).
       if (!has_atmosphere) {
-        stats.pass_reasons["sky"] = "skipped: the planet has no atmosphere";
+        stats.pass_reasons["sky"] = options.method == AtmosphereMethod::none
+                                        ? "skipped: atmosphere disabled (method none)"
+                                        : "skipped: the planet has no atmosphere";
       } else if (mode == 0) {
         stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
       } else {
@@ -300,6 +302,7 @@ const char* to_string(AtmosphereMethod m) {
     case AtmosphereMethod::tables: return "tables";
     case AtmosphereMethod::raymarch_fragment: return "raymarch-fragment";
     case AtmosphereMethod::raymarch_vertex: return "raymarch-vertex";
+    case AtmosphereMethod::none: return "none";
   }
   return "?";
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "orrery/atmosphere/parameters.h"
 #include "orrery/core/engine.h"
 #include "orrery/render/context.h"
 #include "orrery/render/renderer.h"
@@ -34,16 +35,19 @@ TEST(GlBasic, RendersLitSphereOnBlack) {
   scene::create_camera(engine, {0, 0, 1e7, 0, -90, 40});
   scene::set_sun_direction(engine, {1, 0, 0});  // sun behind the camera
   engine.update(0);
-  render::Renderer r(engine, *context());
+  render::RendererOptions opt;
+  opt.method = render::AtmosphereMethod::none;  // unattenuated sunlight: a closed form
+  render::Renderer r(engine, *context(), opt);
   r.draw(64, 48);
   ImageF hdr = r.read_hdr();
   ASSERT_EQ(hdr.width, 64);
   ASSERT_EQ(hdr.height, 48);
   for (float v : hdr.rgba) ASSERT_TRUE(std::isfinite(v));
   const float* c = hdr.pixel(32, 24);
-  // Lambert: albedo 0.3 / pi * E * cos(0) per channel.
-  EXPECT_NEAR(c[0], 0.3f / 3.14159265f * 1.474f, 2e-3f);
-  EXPECT_NEAR(c[2], 0.3f / 3.14159265f * 1.91198f, 2e-3f);
+  // Lambert: albedo 0.3 / pi * E * cos(0) per channel, E = Mars' sun irradiance.
+  glm::dvec3 e = atmosphere::preset("mars").sun_irradiance;
+  EXPECT_NEAR(c[0], 0.3 / 3.14159265 * e.r, 2e-3);
+  EXPECT_NEAR(c[2], 0.3 / 3.14159265 * e.b, 2e-3);
   const float* corner = hdr.pixel(0, 0);
   EXPECT_EQ(corner[0], 0.0f);
   EXPECT_EQ(corner[1], 0.0f);
@@ -63,7 +67,9 @@ TEST(GlBasic, NearAndFarViewsAreStable) {
     scene::create_camera(engine, {0, 0, alt, 0, -90, alt > 1e7 ? 10.0 : 60.0});
     scene::set_sun_direction(engine, {1, 0, 0});
     engine.update(0);
-    render::Renderer r(engine, *context());
+    render::RendererOptions opt;
+    opt.method = render::AtmosphereMethod::none;
+    render::Renderer r(engine, *context(), opt);
     r.draw(32, 32);
     ImageF hdr = r.read_hdr();
     const float* c = hdr.pixel(16, 16);

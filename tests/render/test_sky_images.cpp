@@ -115,8 +115,9 @@ TEST_P(SkyImages, SpaceIsBlackAndTheLimbGlows) {
   EXPECT_GT(limb, 20.0f * (hdr.pixel(far_space, y)[2] + 1e-6f)) << "limb brighter than space";
   // Per-vertex marching (O'Neil) interpolates across the 60 km shell and smears the limb
   // into the disc at this zoom; that flaw of the baseline is why the check is per fragment.
-  if (GetParam() != render::AtmosphereMethod::raymarch_vertex)
+  if (GetParam() != render::AtmosphereMethod::raymarch_vertex) {
     EXPECT_GT(limb, hdr.pixel(edge, y)[2]) << "limb brighter than the disc's edge";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, SkyImages,

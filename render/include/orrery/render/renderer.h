@@ -21,8 +21,9 @@ struct PassTimings {
 
 // How the atmosphere is evaluated. `tables` is the paper's method (precomputed tables,
 // per-fragment lookups, Eq. 8); the ray marchers integrate Eq. 5 directly, per fragment
-// or per vertex (O'Neil 2005), as the baseline of the paper's Table 2.
-enum class AtmosphereMethod { tables, raymarch_fragment, raymarch_vertex };
+// or per vertex (O'Neil 2005), as the baseline of the paper's Table 2. `none` draws the
+// planet lit by unattenuated sunlight (the paper's "terrain only" timings of Table 1).
+enum class AtmosphereMethod { tables, raymarch_fragment, raymarch_vertex, none };
 enum class SkyGeometry { fullscreen, sphere };  // sphere: the paper's front-face-culled shell
 
 struct RendererOptions {
