@@ -222,10 +222,13 @@ struct Renderer::Impl {
           // The paper's sky sphere just inside the outer boundary, front faces culled.
           sky_mesh.update_sphere(atmo.top_radius_m * 0.9999, cam_rel_planet, glm::vec3(0), options.sky_rings,
                                  options.sky_segments);
-          const gl::Program& prog = mode == 3 ? program("sky_sphere_vertex.vert", "sky_sphere_vertex.frag")
-                                              : program("sky_sphere_vertex.vert", "sky_sphere_vertex.frag");
+          const gl::Program& prog =
+              mode == 3   ? program("sky_sphere_vertex.vert", "sky_sphere_vertex.frag")
+              : mode == 2 ? program("sky_sphere.vert", "sky_raymarch.frag", "#define SKY_SPHERE 1\n")
+                          : program("sky_sphere.vert", "sky_tables.frag", "#define SKY_SPHERE 1\n");
           set_view_uniforms(prog, vu);
-          set_raymarch_uniforms(prog, atmo);
+          if (mode >= 2) set_raymarch_uniforms(prog, atmo);
+          else bind_tables(prog);
           glEnable(GL_CULL_FACE);
           glCullFace(glm::length(cam_rel_planet) < atmo.top_radius_m * 0.9999 ? GL_FRONT : GL_BACK);
           sky_mesh.draw();
@@ -236,6 +239,7 @@ struct Renderer::Impl {
                                               : program("fullscreen.vert", "sky_tables.frag");
           set_view_uniforms(prog, vu);
           if (mode == 2) set_raymarch_uniforms(prog, atmo);
+          else bind_tables(prog);
           glBindVertexArray(empty_vao.id());
           glDrawArrays(GL_TRIANGLES, 0, 3);
           stats.triangles += 1;
@@ -277,6 +281,7 @@ struct Renderer::Impl {
   }
 
   bool tables_available() const { return false; }  // set once atmosphere tables are uploaded
+  void bind_tables(const gl::Program&) const {}
 
   static atmosphere::AtmosphereParameters planet_atmosphere(const Engine& e, Entity planet) {
     const Planet& p = e.registry().get<Planet>(planet);
