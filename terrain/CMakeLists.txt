@@ -1,3 +1,6 @@
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
 orrery_add_module(NAME terrain
-  SOURCES src/terrain_module.cpp
-  PUBLIC_DEPS orrery::core)
+  SOURCES src/elevation.cpp src/albedo.cpp src/planet_terrain.cpp src/terrain_lod.cpp
+  PUBLIC_DEPS orrery::core
+  PRIVATE_DEPS PkgConfig::NETCDF)

@@ -1,0 +1,45 @@
+#pragma once
+// Which data a planet's terrain uses, and loading it through the data search path.
+// Earth: ETOPO5 (Debian's etopo5.cdf, else earth_elevation.png, node registered), Blue
+// Marble from xplanet-images; Mars: MOLA MEGDR (mars_elevation.png, cell registered, else
+// megt90n000cb.img), mars_albedo.png else a palette. No data found: a procedural planet,
+// and `elevation_source` says so.
+#include <memory>
+#include <string>
+
+#include "orrery/terrain/albedo.h"
+#include "orrery/terrain/elevation.h"
+
+namespace orrery {
+class DataPath;
+}
+
+namespace orrery::terrain {
+
+struct TerrainSources {
+  std::string planet = "earth";     // "earth" or "mars" (presets); anything else: procedural
+  std::string dem_path;             // overrides the preset's DEM (.png, .img, .cdf/.nc)
+  double dem_scale = 1.0;           // PNG: metres = value * scale + offset
+  double dem_offset = -32768.0;     // (a .img uses 0 when this is left at -32768)
+  Registration dem_registration = Registration::cell;
+  std::string albedo_path;          // overrides the preset's colour map (any RGB image)
+  bool procedural_detail = true;    // fBm below the data's resolution
+  double detail_roughness = 0.012;  // slope per octave, [0, 0.2]
+  bool require_data = false;        // true: no procedural fallback (throws instead)
+  friend bool operator==(const TerrainSources&, const TerrainSources&) = default;
+};
+
+struct PlanetTerrain {
+  std::shared_ptr<const HeightField> height;
+  std::shared_ptr<const AlbedoSource> albedo;
+  std::string elevation_source;  // e.g. "ETOPO5 netCDF /usr/share/ferret-vis/data/etopo5.cdf"
+  std::string albedo_source;
+  double radius_m = 6371e3;
+};
+
+double preset_radius_m(const std::string& planet);  // Earth 6371 km, Mars 3396 km (MOLA)
+// Throws orrery::Error for a bad file (never a silent fallback when a path is given).
+PlanetTerrain load_planet_terrain(const TerrainSources& sources, const Lattice& lattice,
+                                  const DataPath& data_path);
+
+}  // namespace orrery::terrain

@@ -1,0 +1,108 @@
+#pragma once
+// The spherical Röttger quadtree (PAPER.md section 4, Röttger et al. 1998).
+//
+// The sphere is cut into tiles_x x tiles_y lat/lon tiles (24 x 12: 15 degrees each); tile
+// (tx, ty) has a (2^n + 1)^2 height grid (n may differ per tile; Earth 257^2, Mars 65^2
+// in the paper) and a quadtree whose level-k nodes are 2^-k of the tile. Below the grid
+// the tree goes on with procedural detail down to ~2 m nodes.
+//
+// Roughness: eps(N) = largest 3D distance, on the displaced sphere, between a vertex of
+// the next level inside N and the surface of N drawn as a leaf (so curvature counts), and
+// d2 = eps / d, propagated bottom-up with Röttger's factor C / (2 (C - 1)) so that
+// neighbours differ by at most one level. Refine while
+//     f = l / (d * C * max(c * d2, 1)) < 1,   C * c = P / tau,   P = H_px / (2 tan(fov_y/2)),
+// l the 3D eye-to-node distance (eye and vertices in one planet-centred frame).
+// A 2:1 balance pass guarantees crack-free stitching even where 3D distances break the
+// planar proof; geomorphing blends every vertex from the coarser surface by
+// clamp(2 (1 - f), 0, 1) of the node(s) that introduce it.
+// Culling: per tile a horizon test against the sphere below the lowest terrain (keeps
+// mountains that stick up over the horizon); per node the four frustum side planes.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "orrery/terrain/albedo.h"
+#include "orrery/terrain/elevation.h"
+#include "orrery/terrain/terrain_mesh.h"
+
+namespace orrery::terrain {
+
+struct TileLayout {
+  int tiles_x = 24, tiles_y = 12;
+  int grid_log2 = 8;                 // 2^8 + 1 = 257 samples per tile side (default)
+  std::vector<int> grid_log2_per_tile;  // optional, tiles_x * tiles_y entries, row 0 north
+  friend bool operator==(const TileLayout&, const TileLayout&) = default;
+};
+
+struct LodSettings {
+  double pixel_error = 1.0;       // tau, screen-space pixels (> 0)
+  double min_resolution = 8.0;    // Röttger's C (> 2)
+  double min_node_size_m = 2.0;   // the tree stops where nodes get smaller than this
+  bool refinement = true;         // false: always the tessellated sphere
+  bool frustum_culling = true;
+  bool horizon_culling = true;
+  double patch_min_radius_m = 200.0;  // patch size vs precision (see terrain_mesh.h)
+  friend bool operator==(const LodSettings&, const LodSettings&) = default;
+};
+
+struct LodCamera {
+  glm::dvec3 position_m{0.0};              // planet-centred frame
+  glm::dquat orientation{1, 0, 0, 0};      // camera looks along local -Z, +Y up
+  double fov_y_deg = 60.0;
+  int viewport_width_px = 1920, viewport_height_px = 1080;
+};
+
+struct LodStats {
+  std::int64_t tiles_visible = 0, tiles_culled = 0;
+  std::int64_t nodes_visited = 0, nodes_refined = 0, nodes_frustum_culled = 0;
+  std::int64_t nodes_forced = 0;    // split by the 2:1 balance pass
+  std::int64_t leaves = 0, patches = 0, triangles = 0;
+  std::int64_t vertices_computed = 0;  // new fine vertices (not from the cache)
+  double max_pixel_error = 0.0;     // measured: max over leaves of P * eps / l_min
+  double select_ms = 0.0, mesh_ms = 0.0;  // LOD selection + culling; mesh extraction
+  bool sphere_mode = false;
+};
+
+class TerrainLod {
+ public:
+  TerrainLod(std::shared_ptr<const HeightField> height,
+             std::shared_ptr<const AlbedoSource> albedo, TileLayout layout, LodSettings lod);
+  ~TerrainLod();
+
+  // Builds every tile's grid and roughness now (else tiles are built on first use).
+  void build_all_tiles(unsigned threads = 0);
+  void set_settings(const LodSettings& lod);
+  const LodSettings& settings() const { return lod_; }
+  const TileLayout& layout() const { return layout_; }
+  const HeightField& height() const { return *height_; }
+  int levels() const { return levels_; }  // deepest node level + 1 (lattice exponent)
+
+  // LOD selection + culling + mesh extraction for one camera.
+  const LodStats& update(const LodCamera& camera, TerrainMesh& out);
+  const LodStats& stats() const { return stats_; }
+
+  // Pure functions of a node (for tests): refinement value f and whether the tile is
+  // kept by the horizon test, for the camera of the last update().
+  double node_f(int tile, int level, std::int64_t ix, std::int64_t iy) const;
+  bool tile_visible(int tile) const;
+  // Whether the last update emitted a leaf covering (lat, lon), and its level (-1: none).
+  int leaf_level_at(double lat_deg, double lon_deg) const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<const HeightField> height_;
+  std::shared_ptr<const AlbedoSource> albedo_;
+  TileLayout layout_;
+  LodSettings lod_;
+  int levels_ = 0;
+  LodStats stats_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace orrery::terrain

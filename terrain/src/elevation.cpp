@@ -1,0 +1,362 @@
+#include "orrery/terrain/elevation.h"
+
+#include <netcdf.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <numeric>
+
+#include "orrery/core/error.h"
+#include "orrery/core/file_util.h"
+#include "orrery/core/image.h"
+
+namespace orrery::terrain {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Catmull-Rom weights for fraction t.
+inline void catmull_rom(double t, double w[4]) {
+  double t2 = t * t, t3 = t2 * t;
+  w[0] = 0.5 * (-t3 + 2 * t2 - t);
+  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+  w[3] = 0.5 * (t3 - t2);
+}
+
+inline int wrap(int i, int n) {
+  i %= n;
+  return i < 0 ? i + n : i;
+}
+
+std::string size_str(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+}  // namespace
+
+const char* to_string(Registration r) { return r == Registration::node ? "node" : "cell"; }
+
+Registration registration_from_string(const std::string& s) {
+  if (s == "node") return Registration::node;
+  if (s == "cell") return Registration::cell;
+  throw Error("DEM registration '" + s + "' is not one of: node, cell");
+}
+
+void GeoGrid::finish() {
+  if (width < 4 || height < 2 || values_m.size() != static_cast<std::size_t>(width) * height)
+    throw Error("elevation grid " + size_str(width, height) + " is too small (need >= 4x2)");
+  auto [lo, hi] = std::minmax_element(values_m.begin(), values_m.end());
+  min_m = *lo;
+  max_m = *hi;
+  double a = 0, b = 0;
+  for (int i = 0; i < width; ++i) {
+    a += at(i, 0);
+    b += at(i, height - 1);
+  }
+  pole_first_m = a / width;
+  pole_last_m = b / width;
+}
+
+double GeoGrid::sample(double lat_deg, double lon_deg) const {
+  double x = (lon_deg - lon_first_deg) / dlon_deg;
+  double y = (lat_deg - lat_first_deg) / dlat_deg;
+  int x0 = static_cast<int>(std::floor(x));
+  double fx = x - x0;
+  double wx[4];
+  catmull_rom(fx, wx);
+  auto row = [&](int j) {
+    const float* r = &values_m[static_cast<std::size_t>(j) * width];
+    double s = 0;
+    for (int k = 0; k < 4; ++k) s += wx[k] * r[wrap(x0 - 1 + k, width)];
+    return s;
+  };
+  const double last = height - 1;
+  if (y <= 0.0) {  // between row 0 and its pole: blend into the pole value
+    double y_pole = ((dlat_deg < 0 ? 90.0 : -90.0) - lat_first_deg) / dlat_deg;  // <= 0
+    double t = y_pole < 0.0 ? std::clamp(y / y_pole, 0.0, 1.0) : 0.0;
+    return row(0) + t * (pole_first_m - row(0));
+  }
+  if (y >= last) {
+    double y_pole = ((dlat_deg < 0 ? -90.0 : 90.0) - lat_first_deg) / dlat_deg;  // >= last
+    double t = y_pole > last ? std::clamp((y - last) / (y_pole - last), 0.0, 1.0) : 0.0;
+    return row(height - 1) + t * (pole_last_m - row(height - 1));
+  }
+  int y0 = static_cast<int>(std::floor(y));
+  double wy[4];
+  catmull_rom(y - y0, wy);
+  double s = 0;
+  for (int k = 0; k < 4; ++k) s += wy[k] * row(std::clamp(y0 - 1 + k, 0, height - 1));
+  return s;
+}
+
+GeoGrid load_png_dem(const std::filesystem::path& path, double scale, double offset,
+                     Registration reg) {
+  if (!std::isfinite(scale) || scale == 0.0 || !std::isfinite(offset))
+    throw Error("DEM '" + path.string() + "': scale " + std::to_string(scale) + " / offset " +
+                std::to_string(offset) + " must be finite and the scale non-zero");
+  Image16 img = read_png16(path);
+  if (img.width < 4 || img.height < 2 || (img.width != 2 * img.height && img.width != 2 * (img.height - 1)))
+    throw Error("DEM '" + path.string() + "' is " + size_str(img.width, img.height) +
+                "; an equirectangular DEM must be W x W/2 (cell or node) or W x (W/2 + 1) "
+                "(node with both poles)");
+  GeoGrid g;
+  g.width = img.width;
+  g.height = img.height;
+  g.dlon_deg = 360.0 / g.width;
+  if (reg == Registration::node) {
+    g.dlat_deg = -(img.width == 2 * (img.height - 1) ? 180.0 / (g.height - 1) : 180.0 / g.height);
+    g.lon_first_deg = -180.0;
+    g.lat_first_deg = 90.0;
+  } else {
+    if (img.width != 2 * img.height)
+      throw Error("DEM '" + path.string() + "' is " + size_str(img.width, img.height) +
+                  "; a cell-registered DEM must be W x W/2");
+    g.dlat_deg = -180.0 / g.height;
+    g.lon_first_deg = -180.0 + 0.5 * g.dlon_deg;
+    g.lat_first_deg = 90.0 + 0.5 * g.dlat_deg;
+  }
+  g.values_m.resize(img.data.size());
+  for (std::size_t i = 0; i < img.data.size(); ++i)
+    g.values_m[i] = static_cast<float>(img.data[i] * scale + offset);
+  g.finish();
+  return g;
+}
+
+GeoGrid load_pds_img(const std::filesystem::path& path, double scale, double offset) {
+  std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  std::size_t start = 0;
+  int width = 0, height = 0;
+  static const char kLabel[] = "PDS_VERSION_ID";
+  if (bytes.size() >= 14 && std::memcmp(bytes.data(), kLabel, 14) == 0) {
+    // Attached label: find RECORD_BYTES, ^IMAGE (1-based record), LINES, LINE_SAMPLES.
+    std::string head(bytes.begin(), bytes.begin() + std::min<std::size_t>(bytes.size(), 65536));
+    auto field = [&](const std::string& key) -> long {
+      auto p = head.find(key);
+      if (p == std::string::npos) return -1;
+      p = head.find('=', p);
+      return p == std::string::npos ? -1 : std::strtol(head.c_str() + p + 1, nullptr, 10);
+    };
+    long rec = field("RECORD_BYTES"), img = field("^IMAGE");
+    height = static_cast<int>(field("LINES"));
+    width = static_cast<int>(field("LINE_SAMPLES"));
+    if (rec <= 0 || img <= 0 || width <= 0 || height <= 0)
+      throw Error("PDS image '" + path.string() +
+                  "': attached label lacks RECORD_BYTES, ^IMAGE, LINES or LINE_SAMPLES");
+    start = static_cast<std::size_t>(rec) * static_cast<std::size_t>(img - 1);
+  } else {
+    std::size_t n = bytes.size() / 2;
+    height = static_cast<int>(std::llround(std::sqrt(n / 2.0)));
+    width = 2 * height;
+    if (bytes.size() % 2 != 0 || static_cast<std::size_t>(width) * height != n || height < 2)
+      throw Error("PDS image '" + path.string() + "' has " + std::to_string(bytes.size()) +
+                  " bytes; a MEGDR .img is W*H big-endian int16 with W = 2H (e.g. 1440x720 = "
+                  "2073600 bytes): truncated or not a MEGDR");
+  }
+  std::size_t need = static_cast<std::size_t>(width) * height * 2;
+  if (width != 2 * height || bytes.size() < start + need)
+    throw Error("PDS image '" + path.string() + "': label says " + size_str(width, height) +
+                " at byte " + std::to_string(start) + " but the file has " +
+                std::to_string(bytes.size()) + " bytes (need W = 2H and " +
+                std::to_string(start + need) + " bytes)");
+  GeoGrid g;
+  g.width = width;
+  g.height = height;
+  g.dlon_deg = 360.0 / width;
+  g.dlat_deg = -180.0 / height;
+  g.lon_first_deg = 0.5 * g.dlon_deg;  // MEGDR column 0 starts at 0 deg E
+  g.lat_first_deg = 90.0 + 0.5 * g.dlat_deg;
+  g.values_m.resize(static_cast<std::size_t>(width) * height);
+  const std::uint8_t* p = bytes.data() + start;
+  for (std::size_t i = 0; i < g.values_m.size(); ++i) {
+    auto v = static_cast<std::int16_t>((p[2 * i] << 8) | p[2 * i + 1]);
+    g.values_m[i] = static_cast<float>(v * scale + offset);
+  }
+  g.finish();
+  return g;
+}
+
+GeoGrid load_etopo5_netcdf(const std::filesystem::path& path) {
+  auto fail = [&](const std::string& what, int status) -> Error {
+    return Error("ETOPO5 netCDF '" + path.string() + "': " + what +
+                 (status ? std::string(" (") + nc_strerror(status) + ")" : std::string()));
+  };
+  int nc = 0;
+  if (int s = nc_open(path.c_str(), NC_NOWRITE, &nc)) throw fail("cannot open", s);
+  struct Closer {
+    int id;
+    ~Closer() { nc_close(id); }
+  } closer{nc};
+  int var = 0;
+  if (int s = nc_inq_varid(nc, "ROSE", &var)) throw fail("no variable ROSE", s);
+  int ndims = 0, dims[NC_MAX_VAR_DIMS];
+  nc_inq_varndims(nc, var, &ndims);
+  if (ndims != 2) throw fail("ROSE has " + std::to_string(ndims) + " dimensions, need 2", 0);
+  nc_inq_vardimid(nc, var, dims);
+  std::size_t ny = 0, nx = 0;
+  nc_inq_dimlen(nc, dims[0], &ny);
+  nc_inq_dimlen(nc, dims[1], &nx);
+  if (nx < 4 || ny < 2 || ny != nx / 2 + 1)
+    throw fail("ROSE is " + std::to_string(ny) + "x" + std::to_string(nx) +
+               "; expected (W/2 + 1) x W nodes, pole to pole", 0);
+  // Coordinate variables say the order (Ferret's file runs south to north, 0 to 355 E).
+  auto coord = [&](int dim, std::size_t idx) {
+    char name[NC_MAX_NAME + 1];
+    nc_inq_dimname(nc, dim, name);
+    int cv = 0;
+    double v = 0;
+    if (nc_inq_varid(nc, name, &cv) == NC_NOERR) nc_get_var1_double(nc, cv, &idx, &v);
+    return v;
+  };
+  double lat0 = coord(dims[0], 0), lat1 = coord(dims[0], ny - 1), lon0 = coord(dims[1], 0);
+  if (std::abs(std::abs(lat0) - 90.0) > 1e-3 || std::abs(lat0 + lat1) > 1e-3)
+    throw fail("latitudes run " + std::to_string(lat0) + ".." + std::to_string(lat1) +
+               "; expected -90..90 or 90..-90", 0);
+  GeoGrid g;
+  g.width = static_cast<int>(nx);
+  g.height = static_cast<int>(ny);
+  g.values_m.resize(nx * ny);
+  if (int s = nc_get_var_float(nc, var, g.values_m.data())) throw fail("cannot read ROSE", s);
+  float fill = 0;
+  bool has_fill = nc_get_att_float(nc, var, "_FillValue", &fill) == NC_NOERR;
+  for (float v : g.values_m)
+    if (!std::isfinite(v) || (has_fill && v == fill) || std::abs(v) > 20000.0f)
+      throw fail("ROSE holds a missing or out-of-range value " + std::to_string(v), 0);
+  g.dlon_deg = 360.0 / g.width;
+  g.lon_first_deg = std::round(lon0 * 12.0) / 12.0;  // the file rounds 355.9167 to 359.92
+  g.lat_first_deg = lat0;
+  g.dlat_deg = (lat1 - lat0) / (g.height - 1);
+  g.finish();
+  return g;
+}
+
+GeoGrid load_dem(const std::filesystem::path& path, double scale, double offset, Registration reg) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".img") return load_pds_img(path, scale, offset == -32768.0 ? 0.0 : offset);
+  if (ext == ".cdf" || ext == ".nc") return load_etopo5_netcdf(path);
+  return load_png_dem(path, scale, offset, reg);
+}
+
+// ---------------------------------------------------------------------------------------
+// HeightField
+
+HeightField::HeightField(std::shared_ptr<const GeoGrid> grid, double radius_m, bool ocean,
+                         DetailSettings detail, Lattice lattice, std::string source)
+    : grid_(std::move(grid)), radius_m_(radius_m), ocean_(ocean), detail_(detail),
+      lattice_(lattice), source_(std::move(source)) {
+  if (!(radius_m_ > 1e3) || lattice_.tiles_x < 1 || lattice_.tiles_y < 1)
+    throw Error("height field: radius " + std::to_string(radius_m_) + " m or tiles " +
+                std::to_string(lattice_.tiles_x) + "x" + std::to_string(lattice_.tiles_y) +
+                " out of range");
+  // Detail starts where a lattice cell is finer than twice the data spacing.
+  double spacing_m = grid_ ? grid_->dlon_deg * kPi / 180.0 * radius_m_ : node_size_m(6);
+  first_octave_ = 0;
+  while (node_size_m(first_octave_) > 2.0 * spacing_m && first_octave_ < 40) ++first_octave_;
+  if (grid_) {
+    min_m_ = grid_->min_m;
+    max_m_ = grid_->max_m;
+  } else {
+    min_m_ = -6000.0f;
+    max_m_ = 6000.0f;
+  }
+  float d = static_cast<float>(detail_bound_m(first_octave_));
+  min_m_ -= d;
+  max_m_ += d;
+}
+
+double HeightField::node_size_m(int level) const {
+  return (180.0 / lattice_.tiles_y) * kPi / 180.0 * radius_m_ / std::ldexp(1.0, level);
+}
+
+double HeightField::octave_amplitude_m(int octave) const {
+  if (!detail_.enabled || octave < first_octave_) return 0.0;
+  return detail_.roughness * node_size_m(octave);
+}
+
+double HeightField::detail_bound_m(int octave) const {
+  if (!detail_.enabled) return 0.0;
+  octave = std::max(octave, first_octave_);
+  return 2.0 * detail_.roughness * node_size_m(octave);  // geometric series, |noise| <= 1
+}
+
+namespace {
+inline std::uint32_t hash3(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+  std::uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
+  h ^= h >> 15;
+  h *= 0x2C1B3C6Du;
+  h ^= h >> 12;
+  h *= 0x297A2D39u;
+  h ^= h >> 15;
+  return h;
+}
+inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+}  // namespace
+
+double HeightField::noise(int octave, double u, double v) const {
+  // Gradient noise on the integer lattice, period tiles_x * 2^octave in u (longitude).
+  const std::int64_t period = static_cast<std::int64_t>(lattice_.tiles_x) << octave;
+  double fu = std::floor(u), fv = std::floor(v);
+  double tu = u - fu, tv = v - fv;
+  auto iu = static_cast<std::int64_t>(fu), iv = static_cast<std::int64_t>(fv);
+  auto grad = [&](std::int64_t i, std::int64_t j, double dx, double dy) {
+    i %= period;
+    if (i < 0) i += period;
+    std::uint32_t h = hash3(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
+                            static_cast<std::uint32_t>(octave) * 131u + detail_.seed);
+    double a = (h >> 8) * (2.0 * kPi / 16777216.0);
+    return std::cos(a) * dx + std::sin(a) * dy;
+  };
+  double n00 = grad(iu, iv, tu, tv), n10 = grad(iu + 1, iv, tu - 1, tv);
+  double n01 = grad(iu, iv + 1, tu, tv - 1), n11 = grad(iu + 1, iv + 1, tu - 1, tv - 1);
+  double su = fade(tu), sv = fade(tv);
+  double a = n00 + su * (n10 - n00), b = n01 + su * (n11 - n01);
+  return 1.41 * (a + sv * (b - a));
+}
+
+double HeightField::detail_m(double u0, double v0, int from, int to) const {
+  double h = 0;
+  for (int o = std::max(from, first_octave_); o <= to; ++o) {
+    double s = std::ldexp(1.0, o);
+    h += octave_amplitude_m(o) * noise(o, u0 * s, v0 * s);
+  }
+  return h;
+}
+
+double HeightField::base_m(double lat_deg, double lon_deg) const {
+  if (grid_) return grid_->sample(lat_deg, lon_deg);
+  // Procedural planet: fBm continents on the same lattice (octaves 1..first-1), shifted
+  // so that about a third of the surface is land.
+  double u0 = (lon_deg + 180.0) / 360.0 * lattice_.tiles_x;
+  double v0 = (90.0 - lat_deg) / 180.0 * lattice_.tiles_y;
+  double h = 0, amp = 4500.0;
+  for (int o = 0; o < first_octave_; ++o, amp *= 0.5) {
+    double s = std::ldexp(1.0, o);
+    h += amp * noise(o + 64, u0 * s * 0.5, v0 * s * 0.5);
+  }
+  return h - 900.0;
+}
+
+double HeightField::height_m(double lat_deg, double lon_deg, int max_octave) const {
+  double u0 = (lon_deg + 180.0) / 360.0 * lattice_.tiles_x;
+  double v0 = (90.0 - lat_deg) / 180.0 * lattice_.tiles_y;
+  return base_m(lat_deg, lon_deg) + detail_m(u0, v0, first_octave_, max_octave);
+}
+
+double HeightField::height_at_lattice(std::int64_t gi, std::int64_t gj, int levels) const {
+  const std::int64_t nx = static_cast<std::int64_t>(lattice_.tiles_x) << levels;
+  const std::int64_t ny = static_cast<std::int64_t>(lattice_.tiles_y) << levels;
+  gi %= nx;
+  if (gi < 0) gi += nx;
+  if (gj <= 0 || gj >= ny) gi = 0;  // the poles are one point
+  int tz = std::min(gi ? std::countr_zero(static_cast<std::uint64_t>(gi)) : 64,
+                    gj ? std::countr_zero(static_cast<std::uint64_t>(gj)) : 64);
+  int birth = levels - tz - 1;  // level of the node this point is the centre/midpoint of
+  double scale = std::ldexp(1.0, -levels);
+  double u0 = static_cast<double>(gi) * scale, v0 = static_cast<double>(gj) * scale;
+  double lat = 90.0 - v0 * (180.0 / lattice_.tiles_y);
+  double lon = -180.0 + u0 * (360.0 / lattice_.tiles_x);
+  return base_m(lat, lon) + detail_m(u0, v0, first_octave_, birth);
+}
+
+}  // namespace orrery::terrain

@@ -1,0 +1,801 @@
+#include "orrery/terrain/terrain_lod.h"
+
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "flat_map.h"
+#include "orrery/core/error.h"
+#include "orrery/core/parallel.h"
+
+namespace orrery::terrain {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+// Edge directions, in (di, dj) lattice steps; j grows southwards.
+enum Dir { kNorth = 0, kEast = 1, kSouth = 2, kWest = 3 };
+constexpr int kDi[4] = {0, 1, 0, -1}, kDj[4] = {-1, 0, 1, 0};
+// Geomorph weight from f (Röttger): 0 where the node just refined, 1 from f <= 1/2.
+inline double morph_of(double f) { return std::clamp(2.0 * (1.0 - f), 0.0, 1.0); }
+}  // namespace
+
+struct NodeData {
+  float eps = 0, own = 0, hmin = 0, hmax = 0;  // propagated / own error (m), display heights
+};
+
+struct Tile {
+  int tx = 0, ty = 0, a = 0;
+  bool built = false;
+  std::vector<float> h;             // raw heights, (2^a + 1)^2, row 0 north
+  std::vector<NodeData> nodes;      // levels 0..a-1
+  std::vector<float> leaf_own5;     // own 5-point deviation of the level a-1 nodes
+  glm::dvec3 centre_dir{0.0};
+  double cap_angle = 0;             // angle from centre_dir to the farthest corner
+  static std::size_t offset(int k) { return ((std::size_t(1) << (2 * k)) - 1) / 3; }
+};
+
+struct FineVertex {
+  glm::dvec3 pos;     // displayed, planet frame
+  glm::vec3 normal;
+  glm::vec3 albedo;
+  float elevation;    // raw
+  std::uint32_t last_frame;
+};
+
+struct NodeEntry {
+  float f = 0;
+  std::uint8_t split = 0, culled = 0, visited = 0;
+};
+
+struct VertexRef {
+  std::uint64_t key = 0;
+  std::int64_t gi = 0, gj = 0;  // uncanonical (for uv)
+  glm::dvec3 pos{0.0};
+  glm::vec3 normal{0.0f};
+  glm::vec3 albedo{0.0f};
+  float elevation = 0, morph = 1;
+};
+
+struct NodeGeom {
+  glm::dvec3 centre;
+  double radius, d, l;
+};
+
+struct TerrainLod::Impl {
+  TerrainLod& self;
+  std::vector<Tile> tiles;
+  int a_max = 0;
+  std::int64_t nx = 0, ny = 0;
+  double R = 0, step_lat_rad = 0, step_lon_rad = 0;
+  detail::FlatMap<NodeEntry> nodes{1 << 14};
+  detail::FlatMap<FineVertex> cache{1 << 16};
+  detail::FlatMap<std::uint64_t> patch_index{1 << 12};  // key -> (patch << 32) | index
+  detail::FlatMap<std::uint8_t> leaves{1 << 12};
+  std::vector<std::uint64_t> worklist;
+  std::uint32_t frame = 0;
+  // Per-update camera state.
+  glm::dvec3 eye{0.0};
+  glm::dvec3 planes[4];
+  double P = 1000, Cc = 1000, C = 8, tau = 1;
+  std::vector<std::uint8_t> tile_vis;
+  TerrainMesh* out = nullptr;
+  std::uint32_t patch_id = 0;
+  bool in_patch = false;
+  double occ_radius = 0;
+
+  explicit Impl(TerrainLod& s) : self(s) {}
+
+  // --- keys -------------------------------------------------------------------------
+  static std::uint64_t node_key(int tile, int k, std::int64_t ix, std::int64_t iy) {
+    return (static_cast<std::uint64_t>(tile) << 47) | (static_cast<std::uint64_t>(k) << 42) |
+           (static_cast<std::uint64_t>(iy) << 21) | static_cast<std::uint64_t>(ix);
+  }
+  std::uint64_t vertex_key(std::int64_t gi, std::int64_t gj) const {
+    gi %= nx;
+    if (gi < 0) gi += nx;
+    if (gj <= 0) return 0;  // north pole
+    if (gj >= ny) return static_cast<std::uint64_t>(ny) * nx;  // south pole
+    return static_cast<std::uint64_t>(gj) * nx + gi;
+  }
+  int tile_index(int tx, int ty) const { return ty * self.layout_.tiles_x + tx; }
+
+  // --- tiles ------------------------------------------------------------------------
+  void init() {
+    const auto& lay = self.layout_;
+    const int L = self.levels_;
+    nx = static_cast<std::int64_t>(lay.tiles_x) << L;
+    ny = static_cast<std::int64_t>(lay.tiles_y) << L;
+    R = self.height_->radius_m();
+    step_lat_rad = kPi / ny;
+    step_lon_rad = 2 * kPi / nx;
+    tiles.resize(static_cast<std::size_t>(lay.tiles_x) * lay.tiles_y);
+    for (int ty = 0; ty < lay.tiles_y; ++ty)
+      for (int tx = 0; tx < lay.tiles_x; ++tx) {
+        Tile& t = tiles[tile_index(tx, ty)];
+        t.tx = tx;
+        t.ty = ty;
+        t.a = lay.grid_log2_per_tile.empty() ? lay.grid_log2 : lay.grid_log2_per_tile[tile_index(tx, ty)];
+        a_max = std::max(a_max, t.a);
+        std::int64_t gi0 = static_cast<std::int64_t>(tx) << L, gj0 = static_cast<std::int64_t>(ty) << L;
+        std::int64_t s = std::int64_t(1) << L;
+        t.centre_dir = dir(gi0 + s / 2, gj0 + s / 2);
+        double cap = 0;
+        for (int c = 0; c < 4; ++c) {
+          glm::dvec3 cd = dir(gi0 + (c & 1) * s, gj0 + (c >> 1) * s);
+          cap = std::max(cap, std::acos(std::clamp(glm::dot(cd, t.centre_dir), -1.0, 1.0)));
+        }
+        t.cap_angle = cap * 1.0001 + 1e-9;
+      }
+  }
+
+  double lat_of(std::int64_t gj) const { return kPi / 2 - static_cast<double>(gj) * step_lat_rad; }
+  double lon_of(std::int64_t gi) const { return -kPi + static_cast<double>(gi) * step_lon_rad; }
+  glm::dvec3 dir(std::int64_t gi, std::int64_t gj) const {
+    double lat = lat_of(gj), lon = lon_of(gi);
+    return {std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat)};
+  }
+
+  void build_tile(Tile& t) const {
+    if (t.built) return;
+    const int L = self.levels_, a = t.a, n = (1 << a) + 1;
+    const HeightField& hf = *self.height_;
+    const std::int64_t step = std::int64_t(1) << (L - a);
+    const std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
+    t.h.resize(static_cast<std::size_t>(n) * n);
+    std::vector<double> clat(n), slat(n), clon(n), slon(n);
+    for (int j = 0; j < n; ++j) {
+      double la = lat_of(gj0 + j * step);
+      clat[j] = std::cos(la);
+      slat[j] = std::sin(la);
+    }
+    for (int i = 0; i < n; ++i) {
+      double lo = lon_of(gi0 + i * step);
+      clon[i] = std::cos(lo);
+      slon[i] = std::sin(lo);
+    }
+    std::vector<glm::dvec3> p(t.h.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        float h = static_cast<float>(hf.height_at_lattice(gi0 + i * step, gj0 + j * step, L));
+        t.h[static_cast<std::size_t>(j) * n + i] = h;
+        double r = R + hf.display_m(h);
+        p[static_cast<std::size_t>(j) * n + i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
+      }
+    auto P = [&](int i, int j) -> const glm::dvec3& { return p[static_cast<std::size_t>(j) * n + i]; };
+    auto dev = [&](int i, int j, int i1, int j1, int i2, int j2) {
+      return glm::length(P(i, j) - 0.5 * (P(i1, j1) + P(i2, j2)));
+    };
+    t.nodes.assign(Tile::offset(a), NodeData{});
+    std::vector<float> own5(Tile::offset(a));
+    const double fac = lod_factor();
+    for (int k = a - 1; k >= 0; --k) {
+      int cells = 1 << k, s = 1 << (a - k), hs = s / 2;
+      for (int iy = 0; iy < cells; ++iy)
+        for (int ix = 0; ix < cells; ++ix) {
+          int i0 = ix * s, j0 = iy * s, ci = i0 + hs, cj = j0 + hs;
+          double e = std::max(dev(ci, cj, i0, j0, i0 + s, j0 + s), dev(ci, cj, i0 + s, j0, i0, j0 + s));
+          e = std::max({e, dev(ci, j0, i0, j0, i0 + s, j0), dev(ci, j0 + s, i0, j0 + s, i0 + s, j0 + s),
+                        dev(i0, cj, i0, j0, i0, j0 + s), dev(i0 + s, cj, i0 + s, j0, i0 + s, j0 + s)});
+          std::size_t idx = Tile::offset(k) + static_cast<std::size_t>(iy) * cells + ix;
+          own5[idx] = static_cast<float>(e);
+          NodeData& nd = t.nodes[idx];
+          if (k == a - 1) {
+            float lo = 1e30f, hi = -1e30f;
+            for (int j = j0; j <= j0 + s; ++j)
+              for (int i = i0; i <= i0 + s; ++i) {
+                float v = static_cast<float>(hf.display_m(t.h[static_cast<std::size_t>(j) * n + i]));
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+              }
+            float b = static_cast<float>(hf.detail_bound_m(a));
+            nd.hmin = lo - b;
+            nd.hmax = hi + b;
+            if (hf.ocean()) nd.hmin = std::max(nd.hmin, 0.0f), nd.hmax = std::max(nd.hmax, 0.0f);
+            double own = vown(t, a, static_cast<float>(e), nd.hmax);
+            nd.own = static_cast<float>(own);
+            nd.eps = static_cast<float>(std::max(own, fac * vown(t, a + 1, static_cast<float>(e), nd.hmax)));
+          } else {
+            float own = 0, eps = 0, lo = 1e30f, hi = -1e30f;
+            for (int c = 0; c < 4; ++c) {
+              std::size_t ci2 = Tile::offset(k + 1) + static_cast<std::size_t>(2 * iy + (c >> 1)) * (2 * cells) + 2 * ix + (c & 1);
+              own = std::max(own, own5[ci2]);
+              eps = std::max(eps, t.nodes[ci2].eps);
+              lo = std::min(lo, t.nodes[ci2].hmin);
+              hi = std::max(hi, t.nodes[ci2].hmax);
+            }
+            nd.own = own;
+            nd.eps = static_cast<float>(std::max<double>(own, fac * eps));
+            nd.hmin = lo;
+            nd.hmax = hi;
+          }
+        }
+    }
+    t.leaf_own5.assign(own5.begin() + static_cast<std::ptrdiff_t>(Tile::offset(a - 1)), own5.end());
+    t.built = true;
+  }
+
+  // Own deviation of vertices born at virtual level kk (>= a) below a data leaf whose own
+  // 5-point deviation is e5: one noise octave plus the interpolated data's curvature,
+  // which falls with the square of the node size.
+  double vown(const Tile& t, int kk, float e5, float hmax_display) const {
+    if (kk >= self.levels_) return 0.0;  // no vertices below the deepest level
+    const HeightField& hf = *self.height_;
+    if (hf.ocean() && hmax_display <= 0.0f) return 0.0;  // flat sea
+    return hf.octave_amplitude_m(kk) + e5 * std::ldexp(1.0, -2 * (kk - t.a + 1));
+  }
+
+  double lod_factor() const { return self.lod_.min_resolution / (self.lod_.min_resolution - 1.0); }
+
+  // Node data for any node (virtual ones derived from their data-leaf ancestor).
+  NodeData node_data(int tile, int k, std::int64_t ix, std::int64_t iy) {
+    Tile& t = tiles[tile];
+    build_tile(t);
+    if (k < t.a) return t.nodes[Tile::offset(k) + static_cast<std::size_t>(iy) * (std::size_t(1) << k) + ix];
+    int sh = k - t.a + 1;
+    std::int64_t ax = ix >> sh, ay = iy >> sh;
+    std::size_t li = static_cast<std::size_t>(ay) * (std::size_t(1) << (t.a - 1)) + ax;
+    NodeData nd = t.nodes[Tile::offset(t.a - 1) + li];
+    float e5 = t.leaf_own5[li];
+    NodeData out = nd;
+    out.own = static_cast<float>(vown(t, k + 1, e5, nd.hmax));
+    out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 2, e5, nd.hmax)));
+    return out;
+  }
+
+  NodeGeom geom(int tile, int k, std::int64_t ix, std::int64_t iy, const NodeData& nd) const {
+    const Tile& t = tiles[tile];
+    const int L = self.levels_;
+    std::int64_t s = std::int64_t(1) << (L - k);
+    std::int64_t gi = (static_cast<std::int64_t>(t.tx) << L) + ix * s + s / 2;
+    std::int64_t gj = (static_cast<std::int64_t>(t.ty) << L) + iy * s + s / 2;
+    double lat = lat_of(gj), lon = lon_of(gi);
+    double half = 0.5 * static_cast<double>(s) * step_lat_rad;
+    double clat = std::cos(lat);
+    double lat_eq = std::max(0.0, std::abs(lat) - half);
+    double dlon = static_cast<double>(s) * step_lon_rad;
+    glm::dvec3 u(clat * std::cos(lon), clat * std::sin(lon), std::sin(lat));
+    NodeGeom g;
+    double hmid = 0.5 * (nd.hmin + nd.hmax);
+    g.centre = u * (R + hmid);
+    double theta = 0.505 * std::sqrt(4 * half * half + dlon * dlon * std::cos(lat_eq) * std::cos(lat_eq));
+    g.radius = (R + nd.hmax) * theta + 0.5 * (nd.hmax - nd.hmin) + 1e-3;
+    g.d = R * 2 * half;
+    g.l = std::max(glm::length(eye - g.centre) - g.radius, 1e-3);
+    return g;
+  }
+
+  double f_of(const NodeData& nd, const NodeGeom& g) const {
+    return g.l / std::max(Cc * nd.eps, C * g.d);
+  }
+
+  bool frustum_culled(const NodeGeom& g) const {
+    if (!self.lod_.frustum_culling) return false;
+    glm::dvec3 rel = g.centre - eye;
+    for (const auto& pl : planes)
+      if (glm::dot(pl, rel) < -g.radius) return true;
+    return false;
+  }
+
+  // Same-level neighbour across an edge; false at a pole.
+  bool neighbour(int tile, int k, std::int64_t ix, std::int64_t iy, int d, int& nt,
+                 std::int64_t& nix, std::int64_t& niy) const {
+    const auto& lay = self.layout_;
+    const std::int64_t cells = std::int64_t(1) << k;
+    int tx = tiles[tile].tx, ty = tiles[tile].ty;
+    nix = ix + kDi[d];
+    niy = iy + kDj[d];
+    if (nix < 0) nix += cells, tx = (tx + lay.tiles_x - 1) % lay.tiles_x;
+    if (nix >= cells) nix -= cells, tx = (tx + 1) % lay.tiles_x;
+    if (niy < 0) {
+      if (ty == 0) return false;
+      niy += cells, --ty;
+    }
+    if (niy >= cells) {
+      if (ty == lay.tiles_y - 1) return false;
+      niy -= cells, ++ty;
+    }
+    nt = tile_index(tx, ty);
+    return true;
+  }
+
+  NodeEntry& entry(int tile, int k, std::int64_t ix, std::int64_t iy) {
+    auto [e, inserted] = nodes.insert(node_key(tile, k, ix, iy));
+    if (inserted) {
+      NodeData nd = node_data(tile, k, ix, iy);
+      NodeGeom g = geom(tile, k, ix, iy, nd);
+      e->f = static_cast<float>(f_of(nd, g));
+      e->culled = frustum_culled(g);
+    }
+    return *e;
+  }
+
+  // --- selection --------------------------------------------------------------------
+  void select(int tile, int k, std::int64_t ix, std::int64_t iy) {
+    NodeEntry& e = entry(tile, k, ix, iy);
+    e.visited = 1;
+    ++self.stats_.nodes_visited;
+    if (e.culled) {
+      ++self.stats_.nodes_frustum_culled;
+      return;
+    }
+    if (e.f >= 1.0f || k + 1 >= self.levels_) return;
+    e.split = 1;
+    worklist.push_back(node_key(tile, k, ix, iy));
+    for (int c = 0; c < 4; ++c) select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
+  }
+
+  void force_split(int tile, int k, std::int64_t ix, std::int64_t iy) {
+    NodeEntry& e = entry(tile, k, ix, iy);
+    if (e.split) return;
+    e.split = 1;
+    ++self.stats_.nodes_forced;
+    if (k > 0) force_split(tile, k - 1, ix >> 1, iy >> 1);
+    for (int c = 0; c < 4; ++c) entry(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
+    worklist.push_back(node_key(tile, k, ix, iy));
+  }
+
+  void balance() {
+    // Every split node's same-level neighbours must exist (their parents split).
+    for (std::size_t w = 0; w < worklist.size(); ++w) {
+      std::uint64_t key = worklist[w];
+      int tile = static_cast<int>(key >> 47), k = static_cast<int>((key >> 42) & 31);
+      std::int64_t iy = static_cast<std::int64_t>((key >> 21) & 0x1FFFFF), ix = static_cast<std::int64_t>(key & 0x1FFFFF);
+      if (k == 0) continue;
+      for (int d = 0; d < 4; ++d) {
+        int nt;
+        std::int64_t nix, niy;
+        if (!neighbour(tile, k, ix, iy, d, nt, nix, niy)) continue;
+        if (!tile_vis[nt]) continue;  // wholly behind the horizon: never drawn
+        force_split(nt, k - 1, nix >> 1, niy >> 1);
+      }
+    }
+  }
+
+  // --- vertices ---------------------------------------------------------------------
+  float fine_height(std::int64_t gi, std::int64_t gj) {
+    const int L = self.levels_;
+    gj = std::clamp<std::int64_t>(gj, 0, ny);
+    gi %= nx;
+    if (gi < 0) gi += nx;
+    int tx = static_cast<int>(gi >> L), ty = static_cast<int>(std::min<std::int64_t>(gj >> L, self.layout_.tiles_y - 1));
+    Tile& t = tiles[tile_index(tx, ty)];
+    std::int64_t li = gi - (static_cast<std::int64_t>(tx) << L), lj = gj - (static_cast<std::int64_t>(ty) << L);
+    std::int64_t mask = (std::int64_t(1) << (L - t.a)) - 1;
+    if (t.built && !(li & mask) && !(lj & mask)) {
+      int n = (1 << t.a) + 1;
+      return t.h[static_cast<std::size_t>(lj >> (L - t.a)) * n + static_cast<std::size_t>(li >> (L - t.a))];
+    }
+    return static_cast<float>(self.height_->height_at_lattice(gi, gj, L));
+  }
+
+  const FineVertex& fine(std::uint64_t key, std::int64_t gi, std::int64_t gj) {
+    auto [v, inserted] = cache.insert(key);
+    if (!inserted) {
+      v->last_frame = frame;
+      return *v;
+    }
+    ++self.stats_.vertices_computed;
+    const HeightField& hf = *self.height_;
+    const int L = self.levels_;
+    if (gj <= 0 || gj >= ny) gi = 0;
+    float h = fine_height(gi, gj);
+    double hd = hf.display_m(h);
+    double lat = lat_of(gj), lon = lon_of(gi);
+    double cl = std::cos(lat), sl = std::sin(lat), co = std::cos(lon), so = std::sin(lon);
+    glm::dvec3 up(cl * co, cl * so, sl);
+    // Central differences at the vertex's own spacing (finest data spacing for grid points).
+    std::uint64_t bits = static_cast<std::uint64_t>(gi) | static_cast<std::uint64_t>(gj);
+    int tz = bits ? std::countr_zero(bits) : 62;
+    int e = std::min(tz, L - a_max);
+    std::int64_t dlt = std::int64_t(1) << e;
+    double r = R + hd;
+    double gn = (hf.display_m(fine_height(gi, gj - dlt)) - hf.display_m(fine_height(gi, gj + dlt))) /
+                (2.0 * dlt * step_lat_rad * r);
+    double ge = 0;
+    if (cl > 1e-9)
+      ge = (hf.display_m(fine_height(gi + dlt, gj)) - hf.display_m(fine_height(gi - dlt, gj))) /
+           (2.0 * dlt * step_lon_rad * r * cl);
+    glm::dvec3 east(-so, co, 0.0), north(-sl * co, -sl * so, cl);
+    glm::dvec3 n = glm::normalize(up - ge * east - gn * north);
+    FineVertex fv;
+    fv.pos = up * r;
+    fv.normal = glm::vec3(n);
+    fv.elevation = h;
+    fv.albedo = self.albedo_->sample(lat * 180 / kPi, lon * 180 / kPi, h, std::sqrt(ge * ge + gn * gn));
+    fv.last_frame = frame;
+    // insert() may have rehashed nothing since; the slot v is still valid.
+    *v = fv;
+    return *v;
+  }
+
+  VertexRef vref(std::int64_t gi, std::int64_t gj) {
+    VertexRef r;
+    r.key = vertex_key(gi, gj);
+    r.gi = gi;
+    r.gj = gj;
+    const FineVertex& f = fine(r.key, gi, gj);
+    r.pos = f.pos;
+    r.normal = f.normal;
+    r.albedo = f.albedo;
+    r.elevation = f.elevation;
+    r.morph = 1;
+    return r;
+  }
+
+  // Vertex at (gi, gj) blended from the coarser surface (mid of a and b) by m.
+  VertexRef morphed(std::int64_t gi, std::int64_t gj, const VertexRef& a, const VertexRef& b, double m) {
+    VertexRef v = vref(gi, gj);
+    if (v.key == a.key) return a;  // collapsed pole edge
+    glm::dvec3 coarse = 0.5 * (a.pos + b.pos);
+    v.pos = coarse + m * (v.pos - coarse);
+    glm::vec3 cn = 0.5f * (a.normal + b.normal);
+    glm::vec3 nn = cn + static_cast<float>(m) * (v.normal - cn);
+    float len = glm::length(nn);
+    v.normal = len > 1e-12f ? nn / len : v.normal;
+    v.morph = static_cast<float>(m);
+    return v;
+  }
+
+  std::uint32_t emit_vertex(const VertexRef& v, const TerrainPatch& patch) {
+    auto [slot, inserted] = patch_index.insert(v.key);
+    if (!inserted && (*slot >> 32) == patch_id) return static_cast<std::uint32_t>(*slot);
+    auto idx = static_cast<std::uint32_t>(out->vertices.size() - patch.first_vertex);
+    *slot = (static_cast<std::uint64_t>(patch_id) << 32) | idx;
+    TerrainVertex tv;
+    tv.position = glm::vec3(v.pos - patch.origin_m);
+    tv.normal = v.normal;
+    tv.uv = glm::vec2(static_cast<float>(static_cast<double>(v.gi) / nx),
+                      static_cast<float>(static_cast<double>(v.gj) / ny));
+    tv.albedo = v.albedo;
+    tv.elevation_m = v.elevation;
+    tv.morph = v.morph;
+    out->vertices.push_back(tv);
+    return idx;
+  }
+
+  void begin_patch(int tile, int k, const glm::dvec3& origin) {
+    TerrainPatch p;
+    p.origin_m = origin;
+    p.first_vertex = static_cast<std::uint32_t>(out->vertices.size());
+    p.first_index = static_cast<std::uint32_t>(out->indices.size());
+    p.tile = tile;
+    p.level = k;
+    out->patches.push_back(p);
+    ++patch_id;
+    in_patch = true;
+  }
+  void end_patch() {
+    TerrainPatch& p = out->patches.back();
+    p.vertex_count = static_cast<std::uint32_t>(out->vertices.size()) - p.first_vertex;
+    p.index_count = static_cast<std::uint32_t>(out->indices.size()) - p.first_index;
+    in_patch = false;
+  }
+
+  // corners: 0 NW, 1 NE, 2 SE, 3 SW.
+  void emit(int tile, int k, std::int64_t ix, std::int64_t iy, const VertexRef corner[4], double f_parent) {
+    NodeEntry en = entry(tile, k, ix, iy);
+    if (en.culled) return;
+    const int L = self.levels_;
+    const Tile& t = tiles[tile];
+    std::int64_t s = std::int64_t(1) << (L - k), hs = s / 2;
+    std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s, gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
+    NodeData nd = node_data(tile, k, ix, iy);
+    NodeGeom g = geom(tile, k, ix, iy, nd);
+    bool opened = false;
+    if (!in_patch && (!en.split || g.radius <= std::max(self.lod_.patch_min_radius_m, 0.5 * glm::length(eye - g.centre)))) {
+      begin_patch(tile, k, g.centre);
+      opened = true;
+    }
+    // Centre: coarse on the diagonal through the parent's centre (PAPER.md section 4).
+    int pc;  // corner index that is the parent's centre
+    bool west = !(ix & 1), north = !(iy & 1);
+    pc = north ? (west ? 2 : 3) : (west ? 1 : 0);
+    VertexRef C = morphed(gi0 + hs, gj0 + hs, corner[pc], corner[(pc + 2) & 3],
+                          k == 0 ? 1.0 : morph_of(f_parent));
+    // Edge midpoints: present if this node or the neighbour splits; morph by the smaller f.
+    VertexRef M[4];
+    bool has[4] = {false, false, false, false};
+    static const int ea[4] = {0, 1, 2, 3}, eb[4] = {1, 2, 3, 0};  // N: NW-NE, E: NE-SE, ...
+    for (int d = 0; d < 4; ++d) {
+      int nt;
+      std::int64_t nix, niy;
+      bool nb = neighbour(tile, k, ix, iy, d, nt, nix, niy);
+      if (!nb) continue;  // pole edge: collapsed
+      bool nsplit = false;
+      double fq = 1e30;
+      if (tile_vis[nt]) {
+        const NodeEntry* q = nodes.find(node_key(nt, k, nix, niy));
+        if (q) nsplit = q->split, fq = q->f;
+        else fq = entry(nt, k, nix, niy).f;
+      } else {
+        fq = entry(nt, k, nix, niy).f;
+      }
+      if (!en.split && !nsplit) continue;
+      const VertexRef& A = corner[ea[d]];
+      const VertexRef& B = corner[eb[d]];
+      M[d] = morphed(gi0 + hs + kDi[d] * hs, gj0 + hs + kDj[d] * hs, A, B, morph_of(std::min<double>(en.f, fq)));
+      has[d] = true;
+    }
+    if (en.split) {
+      for (int d = 0; d < 4; ++d)
+        if (!has[d]) M[d] = corner[ea[d]];  // pole edge: the midpoint is the pole
+      VertexRef c0[4] = {corner[0], M[kNorth], C, M[kWest]};
+      VertexRef c1[4] = {M[kNorth], corner[1], M[kEast], C};
+      VertexRef c2[4] = {C, M[kEast], corner[2], M[kSouth]};
+      VertexRef c3[4] = {M[kWest], C, M[kSouth], corner[3]};
+      emit(tile, k + 1, 2 * ix, 2 * iy, c0, en.f);
+      emit(tile, k + 1, 2 * ix + 1, 2 * iy, c1, en.f);
+      emit(tile, k + 1, 2 * ix + 1, 2 * iy + 1, c2, en.f);
+      emit(tile, k + 1, 2 * ix, 2 * iy + 1, c3, en.f);
+    } else {
+      // Leaf: a fan around the centre, counter-clockwise seen from outside:
+      // NE, mN, NW, mW, SW, mS, SE, mE.
+      const VertexRef* ring[8];
+      int nring = 0;
+      ring[nring++] = &corner[1];
+      if (has[kNorth]) ring[nring++] = &M[kNorth];
+      ring[nring++] = &corner[0];
+      if (has[kWest]) ring[nring++] = &M[kWest];
+      ring[nring++] = &corner[3];
+      if (has[kSouth]) ring[nring++] = &M[kSouth];
+      ring[nring++] = &corner[2];
+      if (has[kEast]) ring[nring++] = &M[kEast];
+      const TerrainPatch& patch = out->patches.back();
+      std::uint32_t ic = emit_vertex(C, patch);
+      std::uint32_t idx[8];
+      for (int i = 0; i < nring; ++i) idx[i] = emit_vertex(*ring[i], patch);
+      for (int i = 0; i < nring; ++i) {
+        int j = (i + 1) % nring;
+        if (ring[i]->key == ring[j]->key) continue;  // collapsed at the pole
+        out->indices.insert(out->indices.end(), {ic, idx[i], idx[j]});
+      }
+      ++self.stats_.leaves;
+      leaves.insert(node_key(tile, k, ix, iy));
+      // Measured error: unresolved detail plus what the morph still holds back.
+      double err = P * nd.own / g.l;
+      for (int d = 0; d < 4; ++d)
+        if (has[d]) {
+          VertexRef fine_m = vref(M[d].gi, M[d].gj);
+          err = std::max(err, P * glm::length(fine_m.pos - M[d].pos) / g.l);
+        }
+      VertexRef fine_c = vref(C.gi, C.gj);
+      err = std::max(err, P * glm::length(fine_c.pos - C.pos) / g.l);
+      self.stats_.max_pixel_error = std::max(self.stats_.max_pixel_error, err);
+    }
+    if (opened) end_patch();
+  }
+
+  void emit_sphere(int tile, int s_level) {
+    const int L = self.levels_;
+    const Tile& t = tiles[tile];
+    int n = (1 << s_level) + 1;
+    std::int64_t step = std::int64_t(1) << (L - s_level);
+    std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
+    begin_patch(tile, 0, t.centre_dir * R);
+    const TerrainPatch& patch = out->patches.back();
+    std::vector<std::uint32_t> idx(static_cast<std::size_t>(n) * n);
+    std::vector<std::uint64_t> keys(idx.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        std::int64_t gi = gi0 + i * step, gj = gj0 + j * step;
+        VertexRef v;
+        v.key = vertex_key(gi, gj);
+        v.gi = gi;
+        v.gj = gj;
+        glm::dvec3 u = dir(gj <= 0 || gj >= ny ? 0 : gi, gj);
+        v.pos = u * R;
+        v.normal = glm::vec3(u);
+        float h = fine_height(gi, gj);
+        v.elevation = h;
+        v.albedo = self.albedo_->sample(lat_of(gj) * 180 / kPi, lon_of(gi) * 180 / kPi, h, 0.0);
+        keys[static_cast<std::size_t>(j) * n + i] = v.key;
+        idx[static_cast<std::size_t>(j) * n + i] = emit_vertex(v, patch);
+      }
+    for (int j = 0; j + 1 < n; ++j)
+      for (int i = 0; i + 1 < n; ++i) {
+        std::size_t nw = static_cast<std::size_t>(j) * n + i, ne = nw + 1, sw = nw + n, se = sw + 1;
+        // Two CCW triangles (seen from outside); skip those collapsed at a pole.
+        if (keys[nw] != keys[ne]) out->indices.insert(out->indices.end(), {idx[ne], idx[nw], idx[sw]});
+        if (keys[sw] != keys[se]) out->indices.insert(out->indices.end(), {idx[ne], idx[sw], idx[se]});
+      }
+    end_patch();
+  }
+};
+
+TerrainLod::TerrainLod(std::shared_ptr<const HeightField> height,
+                       std::shared_ptr<const AlbedoSource> albedo, TileLayout layout, LodSettings lod)
+    : height_(std::move(height)), albedo_(std::move(albedo)), layout_(std::move(layout)) {
+  if (!height_ || !albedo_) throw ContractError("TerrainLod: null height field or albedo");
+  if (layout_.tiles_x < 1 || layout_.tiles_y < 1 || layout_.tiles_x * layout_.tiles_y > 4096)
+    throw Error("terrain tiles " + std::to_string(layout_.tiles_x) + "x" + std::to_string(layout_.tiles_y) +
+                " out of range (1..4096 tiles)");
+  if (height_->lattice().tiles_x != layout_.tiles_x || height_->lattice().tiles_y != layout_.tiles_y)
+    throw ContractError("TerrainLod: height field lattice differs from the tile layout");
+  if (!layout_.grid_log2_per_tile.empty() &&
+      layout_.grid_log2_per_tile.size() != static_cast<std::size_t>(layout_.tiles_x) * layout_.tiles_y)
+    throw Error("terrain grid_log2_per_tile has " + std::to_string(layout_.grid_log2_per_tile.size()) +
+                " entries; need tiles_x * tiles_y = " + std::to_string(layout_.tiles_x * layout_.tiles_y));
+  auto check_n = [](int n) {
+    if (n < 1 || n > 12)
+      throw Error("terrain tile grid 2^" + std::to_string(n) + " + 1 is outside 2^1+1 .. 2^12+1");
+  };
+  check_n(layout_.grid_log2);
+  for (int n : layout_.grid_log2_per_tile) check_n(n);
+  set_settings(lod);
+  impl_ = std::make_unique<Impl>(*this);
+  impl_->init();
+}
+
+TerrainLod::~TerrainLod() = default;
+
+void TerrainLod::set_settings(const LodSettings& lod) {
+  if (!(lod.pixel_error > 0.0 && lod.pixel_error <= 1000.0))
+    throw Error("terrain pixel error " + std::to_string(lod.pixel_error) + " px is outside (0, 1000]");
+  if (!(lod.min_resolution > 2.0 && lod.min_resolution <= 1000.0))
+    throw Error("terrain min_resolution C = " + std::to_string(lod.min_resolution) + " is outside (2, 1000]");
+  if (!(lod.min_node_size_m > 0.01))
+    throw Error("terrain min_node_size_m = " + std::to_string(lod.min_node_size_m) + " must be > 0.01");
+  lod_ = lod;
+  int amax = layout_.grid_log2;
+  for (int n : layout_.grid_log2_per_tile) amax = std::max(amax, n);
+  int L = 1;
+  while (L < 21 && height_->node_size_m(L) > lod_.min_node_size_m) ++L;
+  int new_levels = std::max(L, amax) + 1;
+  new_levels = std::min(new_levels, 21);
+  if (impl_ && new_levels != levels_) {
+    levels_ = new_levels;
+    impl_ = std::make_unique<Impl>(*this);
+    impl_->init();
+  }
+  levels_ = new_levels;
+}
+
+void TerrainLod::build_all_tiles(unsigned threads) {
+  parallel_for(impl_->tiles.size(), threads, [&](std::size_t i) { impl_->build_tile(impl_->tiles[i]); });
+}
+
+const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
+  Impl& m = *impl_;
+  auto t0 = Clock::now();
+  stats_ = LodStats{};
+  ++m.frame;
+  if (m.cache.size() > (std::size_t(3) << 20)) m.cache.clear();  // bounded memory
+  m.nodes.clear();
+  m.leaves.clear();
+  m.patch_index.clear();
+  m.worklist.clear();
+  m.patch_id = 0;
+  out.clear();
+  m.out = &out;
+  out.ocean = height_->ocean();
+  out.radius_m = m.R;
+
+  if (!(cam.fov_y_deg > 0.1 && cam.fov_y_deg < 179.0) || cam.viewport_width_px < 1 || cam.viewport_height_px < 1 ||
+      !std::isfinite(cam.position_m.x + cam.position_m.y + cam.position_m.z))
+    throw Error("terrain camera: fov_y " + std::to_string(cam.fov_y_deg) + " deg must be in (0.1, 179), the "
+                "viewport positive and the position finite");
+  m.eye = cam.position_m;
+  double ty = std::tan(cam.fov_y_deg * kPi / 360.0);
+  m.P = cam.viewport_height_px / (2.0 * ty);
+  m.tau = lod_.pixel_error;
+  m.C = lod_.min_resolution;
+  m.Cc = m.P / m.tau;  // C * c = P / tau
+  double aspect = static_cast<double>(cam.viewport_width_px) / cam.viewport_height_px;
+  double ax = std::atan(ty * aspect), ay = std::atan(ty);
+  glm::dvec3 right = cam.orientation * glm::dvec3(1, 0, 0), up = cam.orientation * glm::dvec3(0, 1, 0);
+  glm::dvec3 fwd = cam.orientation * glm::dvec3(0, 0, -1);
+  m.planes[0] = std::cos(ax) * right + std::sin(ax) * fwd;
+  m.planes[1] = -std::cos(ax) * right + std::sin(ax) * fwd;
+  m.planes[2] = std::cos(ay) * up + std::sin(ay) * fwd;
+  m.planes[3] = -std::cos(ay) * up + std::sin(ay) * fwd;
+
+  const HeightField& hf = *height_;
+  // The occluder is the sphere below the lowest displayed terrain.
+  double dmin = hf.display_m(hf.min_m()), dmax = hf.display_m(hf.max_m());
+  m.occ_radius = m.R + dmin;
+  const double D = glm::length(m.eye);
+  double relief_px = (dmax - dmin) * m.P / std::max(D - m.R - dmax, 1.0);
+  stats_.sphere_mode = !lod_.refinement || relief_px < 0.5 * m.tau;
+  out.sphere_mode = stats_.sphere_mode;
+
+  // Stage 1: per tile, the horizon test (keeps mountains poking over the horizon).
+  const std::size_t nt = m.tiles.size();
+  m.tile_vis.assign(nt, 0);
+  double alpha_cam = D > m.occ_radius ? std::acos(std::min(1.0, m.occ_radius / D)) : kPi;
+  glm::dvec3 eye_dir = D > 0 ? m.eye / D : glm::dvec3(0, 0, 1);
+  for (std::size_t i = 0; i < nt; ++i) {
+    Tile& t = m.tiles[i];
+    bool vis = true;
+    if (lod_.horizon_culling && D > m.occ_radius) {
+      double gamma = std::acos(std::clamp(glm::dot(eye_dir, t.centre_dir), -1.0, 1.0));
+      auto reach = [&](double hmax) {
+        double r = m.R + hmax;
+        return alpha_cam + (r > m.occ_radius ? std::acos(m.occ_radius / r) : 0.0);
+      };
+      double hmax = stats_.sphere_mode ? 0.0 : (t.built ? t.nodes[0].hmax : dmax + hf.detail_bound_m(0));
+      vis = gamma - t.cap_angle <= reach(hmax);
+      if (vis && !stats_.sphere_mode && !t.built) {
+        m.build_tile(t);
+        vis = gamma - t.cap_angle <= reach(t.nodes[0].hmax);
+      }
+    }
+    m.tile_vis[i] = vis;
+    if (vis) ++stats_.tiles_visible;
+    else ++stats_.tiles_culled;
+  }
+
+  if (stats_.sphere_mode) {
+    int s = 1;
+    while (s < 6) {
+      double theta = kPi / layout_.tiles_y / (1 << s);
+      double sag = m.R * (1 - std::cos(theta / 2));
+      if (sag * m.P / std::max(D - m.R, 1.0) < m.tau) break;
+      ++s;
+    }
+    stats_.select_ms = ms_since(t0);
+    auto t1 = Clock::now();
+    for (std::size_t i = 0; i < nt; ++i)
+      if (m.tile_vis[i]) m.emit_sphere(static_cast<int>(i), s);
+    stats_.mesh_ms = ms_since(t1);
+  } else {
+    // Stage 2: quadtree refinement with per-node frustum culling, then 2:1 balance.
+    for (std::size_t i = 0; i < nt; ++i)
+      if (m.tile_vis[i]) m.select(static_cast<int>(i), 0, 0, 0);
+    m.balance();
+    m.nodes.each([&](std::uint64_t, const NodeEntry& e) { stats_.nodes_refined += e.split; });
+    stats_.select_ms = ms_since(t0);
+    auto t1 = Clock::now();
+    const int L = levels_;
+    for (std::size_t i = 0; i < nt; ++i) {
+      if (!m.tile_vis[i]) continue;
+      const Tile& t = m.tiles[i];
+      std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
+      std::int64_t s = std::int64_t(1) << L;
+      VertexRef c[4] = {m.vref(gi0, gj0), m.vref(gi0 + s, gj0), m.vref(gi0 + s, gj0 + s), m.vref(gi0, gj0 + s)};
+      m.emit(static_cast<int>(i), 0, 0, 0, c, 1.0);
+    }
+    stats_.mesh_ms = ms_since(t1);
+  }
+  stats_.patches = static_cast<std::int64_t>(out.patches.size());
+  stats_.triangles = static_cast<std::int64_t>(out.triangles());
+  ++out.revision;
+  return stats_;
+}
+
+double TerrainLod::node_f(int tile, int level, std::int64_t ix, std::int64_t iy) const {
+  NodeData nd = impl_->node_data(tile, level, ix, iy);
+  return impl_->f_of(nd, impl_->geom(tile, level, ix, iy, nd));
+}
+
+bool TerrainLod::tile_visible(int tile) const {
+  return tile >= 0 && static_cast<std::size_t>(tile) < impl_->tile_vis.size() && impl_->tile_vis[tile];
+}
+
+int TerrainLod::leaf_level_at(double lat_deg, double lon_deg) const {
+  Impl& m = *impl_;
+  const int L = levels_;
+  double u = (lon_deg + 180.0) / 360.0 * m.nx, v = (90.0 - lat_deg) / 180.0 * m.ny;
+  auto gi = static_cast<std::int64_t>(std::floor(u)), gj = static_cast<std::int64_t>(std::floor(v));
+  gi = ((gi % m.nx) + m.nx) % m.nx;
+  gj = std::clamp<std::int64_t>(gj, 0, m.ny - 1);
+  int tx = static_cast<int>(gi >> L), ty = static_cast<int>(gj >> L);
+  int tile = m.tile_index(tx, ty);
+  std::int64_t li = gi - (static_cast<std::int64_t>(tx) << L), lj = gj - (static_cast<std::int64_t>(ty) << L);
+  for (int k = 0; k < L; ++k) {
+    std::int64_t ix = li >> (L - k), iy = lj >> (L - k);
+    std::uint64_t key = Impl::node_key(tile, k, ix, iy);
+    if (m.leaves.find(key)) return k;
+    const NodeEntry* e = m.nodes.find(key);
+    if (!e || !e->split) return -1;
+  }
+  return -1;
+}
+
+}  // namespace orrery::terrain
