@@ -1,3 +1,4 @@
 orrery_add_module(NAME atmosphere
-  SOURCES src/atmosphere_module.cpp
+  SOURCES src/parameters.cpp src/presets.cpp src/reference.cpp src/tables.cpp
+          src/evaluator.cpp src/atmosphere_system.cpp
   PUBLIC_DEPS orrery::core)

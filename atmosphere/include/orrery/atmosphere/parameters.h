@@ -1,0 +1,94 @@
+#pragma once
+// Physical parameters of one planet's atmosphere (PAPER.md section 1), with, for every
+// field, its unit, valid range and which precomputed tables a change invalidates.
+// Pure data: no Lua, no GL. The Lua loader lives in scripting/ (params_loader.h).
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <glm/common.hpp>
+#include <glm/exponential.hpp>
+#include <glm/vec3.hpp>
+
+namespace orrery::atmosphere {
+
+using Rgb = glm::dvec3;  // per channel r, g, b (680, 550, 440 nm in the presets)
+
+// Which tables a parameter change invalidates (bit mask). Render-time fields have none.
+enum TableMask : unsigned {
+  kNoTable = 0,
+  kTransmittanceTable = 1u << 0,
+  kScatteringTable = 1u << 1,
+  kPhaseTable = 1u << 2,
+};
+
+struct ExponentialProfile {
+  double scale_height_m = 8000.0;  // density exp(-altitude / H), 1 at the bottom radius
+};
+
+// Ozone-like absorber: a tent, rising linearly from center - width/2 to center (density
+// 1), back to 0 at center + width/2. Altitudes from the bottom radius.
+struct AbsorptionLayer {
+  bool enabled = false;
+  Rgb extinction{0.0};  // 1/m at density 1
+  double center_m = 25e3;
+  double width_m = 30e3;  // full width of the tent
+};
+
+struct AtmosphereParameters {
+  double bottom_radius_m = 6360e3;
+  double top_radius_m = 6420e3;
+  struct Rayleigh {
+    Rgb scattering{5.802e-6, 13.558e-6, 33.1e-6};  // 1/m; extinction equals scattering
+    double scale_height_m = 8000.0;
+  } rayleigh;
+  struct Mie {
+    Rgb scattering{3.996e-6};  // 1/m
+    Rgb extinction{4.44e-6};   // 1/m, >= scattering
+    double scale_height_m = 1200.0;
+    double g = 0.8;  // Cornette-Shanks asymmetry
+  } mie;
+  AbsorptionLayer absorption;
+  Rgb sun_irradiance{1.474, 1.8504, 1.91198};  // W/m^2/nm-ish, render-time scale
+  double sun_angular_radius_rad = 0.004675;     // 0 = point sun
+  double ground_albedo = 0.1;
+
+  // True when the atmosphere scatters and absorbs nothing (no tables are built).
+  bool empty() const;
+};
+
+// Metadata of one scalar (or RGB) field: its dotted name as errors show it
+// ("atmosphere.mie.g"), unit, valid closed range and the tables it invalidates.
+struct FieldInfo {
+  std::string name;
+  std::string unit;
+  double min_value;
+  double max_value;
+  unsigned invalidates;  // TableMask bits
+  bool rgb;
+  std::string doc;
+};
+const std::vector<FieldInfo>& field_infos();
+const FieldInfo& field_info(const std::string& name);  // throws ContractError if unknown
+
+// Where each field's value came from ("scripts/mars.lua:12"), keyed by dotted name.
+using FieldSources = std::map<std::string, std::string>;
+
+// Throws orrery::Error naming the first invalid field, its value, range and source:
+// "atmosphere.mie.g = 1.2 is outside [-0.999, 0.999] (scripts/mars.lua:12)".
+void validate(const AtmosphereParameters& params, const FieldSources& sources = {});
+// All problems, one message each (empty when valid).
+std::vector<std::string> validation_errors(const AtmosphereParameters& params,
+                                           const FieldSources& sources = {});
+
+// Presets: "earth" (the schema example), "earth-paper" (Schafhitzel et al.
+// 2007 / Nishita 1993), "mars" (CO2 Rayleigh + dust Mie; sources in presets.cpp).
+AtmosphereParameters preset(const std::string& name);  // throws orrery::Error if unknown
+const std::vector<std::string>& preset_names();
+bool is_preset(const std::string& name);
+
+// Tables a change from a to b invalidates (TableMask bits).
+unsigned changed_tables(const AtmosphereParameters& a, const AtmosphereParameters& b);
+
+}  // namespace orrery::atmosphere

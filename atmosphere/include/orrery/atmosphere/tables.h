@@ -1,0 +1,123 @@
+#pragma once
+// The paper's precomputed tables (Schafhitzel et al. 2007 section 4.1), as raw float
+// arrays in the layout the renderer uploads directly (x fastest, then y, then z):
+//  - transmittance: 2D RGBA32F, x = view/sun angle, y = height; T to the top of the
+//    atmosphere (the paper's optical-depth table, stored as exp(-tau)).
+//  - rayleigh, mie: 3D RGBA32F each (flaw C: separate, so each gets its own phase
+//    function at render time), x = view angle, y = sun angle, z = height; single
+//    scattering along the whole ray per unit sun irradiance, beta_s baked in, phase NOT
+//    applied (alpha unused, 0).
+//  - phase: 1D RG32F over x = acos(nu) / pi: R = Rayleigh, G = Mie (per steradian).
+// Texel i covers (i + 0.5) / N (GL texel centres); the mappings are in evaluate.glsl.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orrery/atmosphere/parameters.h"
+#include "orrery/core/parallel.h"
+
+namespace orrery::atmosphere {
+
+// Table mapping. paper: linear in height (plus one slot for viewers outside) and in the
+// cosines of both angles (flaw B). improved: height by sqrt(r^2 - rb^2), view angle by the
+// distance to the ray's end with ground rays and sky rays in separate halves (never
+// interpolated into each other), sun angle by sign(mu_s) sqrt|mu_s|.
+enum class Parameterisation { paper = 0, improved = 1 };
+const char* to_string(Parameterisation p);
+
+struct TableSizes {
+  int transmittance_mu = 256, transmittance_h = 64;
+  int scattering_h = 128, scattering_s = 128, scattering_v = 128;  // heights x sun x view
+  int phase = 512;
+};
+
+// Everything besides the parameters that decides the tables' content.
+struct TableSpec {
+  TableSizes sizes;
+  Parameterisation parameterisation = Parameterisation::improved;
+  int samples = 128;                // per view ray (scattering); cost is linear in it
+  int transmittance_samples = 128;  // per transmittance texel
+  unsigned threads = 0;             // 0 = all cores; never changes the bytes
+};
+
+inline constexpr std::uint32_t kTableFormatVersion = 1;
+
+struct TransmittanceTable {
+  int width = 0, height = 0;  // x = angle, y = height
+  Parameterisation parameterisation = Parameterisation::improved;
+  std::vector<float> rgba;    // width * height * 4
+  std::uint64_t key = 0;
+  const float* data() const { return rgba.data(); }
+};
+
+struct ScatteringTable {
+  int size_v = 0, size_s = 0, size_h = 0;  // x, y, z
+  Parameterisation parameterisation = Parameterisation::improved;
+  std::vector<float> rayleigh_rgba;  // size_v * size_s * size_h * 4
+  std::vector<float> mie_rgba;
+  std::uint64_t key = 0;
+  std::size_t texel_count() const {
+    return static_cast<std::size_t>(size_v) * size_s * size_h;
+  }
+};
+
+struct PhaseTable {
+  int size = 0;
+  std::vector<float> rg;  // size * 2
+  std::uint64_t key = 0;
+};
+
+// Content keys: everything that changes the bytes, and nothing else (DESIGN.md).
+std::uint64_t transmittance_key(const AtmosphereParameters& p, const TableSpec& spec);
+std::uint64_t scattering_key(const AtmosphereParameters& p, const TableSpec& spec);
+std::uint64_t phase_key(const AtmosphereParameters& p, const TableSpec& spec);
+
+// Builders. Throw orrery::Error if progress returns false (cancelled) or the spec is bad
+// (the improved mapping needs an even view size).
+TransmittanceTable build_transmittance(const AtmosphereParameters& p, const TableSpec& spec,
+                                       const ProgressFn& progress = {});
+// The fast way (section 4.1): each (h, view) ray is marched once and every sun angle is
+// accumulated along it, with the sun's transmittance from the 2D table.
+ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec& spec,
+                                 const TransmittanceTable& transmittance,
+                                 const ProgressFn& progress = {});
+PhaseTable build_phase(const AtmosphereParameters& p, const TableSpec& spec);
+
+// On-disk cache: one file per table, named by kind and key; a header with magic, format
+// version, key, sizes and a checksum of the payload. A bad file is ignored (and
+// replaced on store).
+class TableCache {
+ public:
+  explicit TableCache(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  std::optional<TransmittanceTable> load_transmittance(std::uint64_t key) const;
+  std::optional<ScatteringTable> load_scattering(std::uint64_t key) const;
+  std::optional<PhaseTable> load_phase(std::uint64_t key) const;
+  void store(const TransmittanceTable& t) const;
+  void store(const ScatteringTable& t) const;
+  void store(const PhaseTable& t) const;
+  std::filesystem::path path_for(const std::string& kind, std::uint64_t key) const;
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+// The three tables of one atmosphere plus what the evaluator needs to read them.
+struct TableSet {
+  AtmosphereParameters params;
+  TableSpec spec;
+  std::shared_ptr<const TransmittanceTable> transmittance;
+  std::shared_ptr<const ScatteringTable> scattering;
+  std::shared_ptr<const PhaseTable> phase;
+  // What build() did: loaded from the cache or computed, per table.
+  bool transmittance_from_cache = false, scattering_from_cache = false, phase_from_cache = false;
+
+  // Builds (or loads from cache when given) all three tables.
+  static TableSet build(const AtmosphereParameters& params, const TableSpec& spec,
+                        const TableCache* cache = nullptr, const ProgressFn& progress = {});
+};
+
+}  // namespace orrery::atmosphere

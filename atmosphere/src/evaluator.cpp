@@ -1,0 +1,200 @@
+// The CPU evaluator: compiles shaders/atmosphere/evaluate.glsl as C++ (float, glm),
+// with GL's texture() emulated.
+#include "orrery/atmosphere/evaluator.h"
+
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/exponential.hpp>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+#include <glm/vec4.hpp>
+
+#include "orrery/core/error.h"
+
+namespace orrery::atmosphere {
+
+const char* to_string(Eq8Form f) { return f == Eq8Form::paper ? "paper" : "corrected"; }
+
+namespace glsl {
+
+using namespace glm;
+
+// Emulated samplers: GL_LINEAR, GL_CLAMP_TO_EDGE, texel i centred at (i + 0.5) / n,
+// computed in float like the GPU (which may use fewer bits for the weights).
+struct sampler1D {
+  const float* data = nullptr;
+  int width = 0, channels = 4;
+};
+struct sampler2D {
+  const float* data = nullptr;
+  int width = 0, height = 0, channels = 4;
+};
+struct sampler3D {
+  const float* data = nullptr;
+  int width = 0, height = 0, depth = 0, channels = 4;
+};
+
+struct Tap {
+  int i0, i1;
+  float f;
+};
+inline Tap linear_tap(float u, int n) {
+  float x = u * float(n) - 0.5f;
+  float fl = std::floor(x);
+  Tap t;
+  t.f = x - fl;
+  int i = int(fl);
+  t.i0 = std::clamp(i, 0, n - 1);
+  t.i1 = std::clamp(i + 1, 0, n - 1);
+  return t;
+}
+inline vec4 fetch(const float* data, std::size_t index, int channels) {
+  const float* p = data + index * channels;
+  vec4 v(0.0f, 0.0f, 0.0f, 1.0f);
+  for (int c = 0; c < channels && c < 4; ++c) v[c] = p[c];
+  return v;
+}
+inline vec4 texture(const sampler1D& s, float u) {
+  Tap x = linear_tap(u, s.width);
+  return mix(fetch(s.data, x.i0, s.channels), fetch(s.data, x.i1, s.channels), x.f);
+}
+inline vec4 texture(const sampler2D& s, vec2 uv) {
+  Tap x = linear_tap(uv.x, s.width), y = linear_tap(uv.y, s.height);
+  auto at = [&](int i, int j) {
+    return fetch(s.data, static_cast<std::size_t>(j) * s.width + i, s.channels);
+  };
+  vec4 a = mix(at(x.i0, y.i0), at(x.i1, y.i0), x.f);
+  vec4 b = mix(at(x.i0, y.i1), at(x.i1, y.i1), x.f);
+  return mix(a, b, y.f);
+}
+inline vec4 texture(const sampler3D& s, vec3 uvw) {
+  Tap x = linear_tap(uvw.x, s.width), y = linear_tap(uvw.y, s.height),
+      z = linear_tap(uvw.z, s.depth);
+  auto at = [&](int i, int j, int k) {
+    return fetch(s.data, (static_cast<std::size_t>(k) * s.height + j) * s.width + i, s.channels);
+  };
+  vec4 a0 = mix(at(x.i0, y.i0, z.i0), at(x.i1, y.i0, z.i0), x.f);
+  vec4 b0 = mix(at(x.i0, y.i1, z.i0), at(x.i1, y.i1, z.i0), x.f);
+  vec4 a1 = mix(at(x.i0, y.i0, z.i1), at(x.i1, y.i0, z.i1), x.f);
+  vec4 b1 = mix(at(x.i0, y.i1, z.i1), at(x.i1, y.i1, z.i1), x.f);
+  return mix(mix(a0, b0, y.f), mix(a1, b1, y.f), z.f);
+}
+
+// The shader's global scope: uniforms as members, functions as member functions.
+struct Shader : AtmosphereUniforms {
+  sampler2D atmosphere_transmittance;
+  sampler3D atmosphere_rayleigh;
+  sampler3D atmosphere_mie;
+  sampler1D atmosphere_phase;
+
+#define ORRERY_CPU 1
+#include "../../shaders/atmosphere/evaluate.glsl"
+#undef ORRERY_CPU
+};
+
+}  // namespace glsl
+
+AtmosphereUniforms make_uniforms(const TableSet& t, Eq8Form eq8) {
+  AtmosphereUniforms u;
+  const auto& p = t.params;
+  u.atmosphere_bottom_radius_m = float(p.bottom_radius_m);
+  u.atmosphere_top_radius_m = float(p.top_radius_m);
+  u.atmosphere_rayleigh_scattering = glm::vec3(p.rayleigh.scattering);
+  u.atmosphere_mie_scattering = glm::vec3(p.mie.scattering);
+  u.atmosphere_rayleigh_scale_height_m = float(p.rayleigh.scale_height_m);
+  u.atmosphere_mie_scale_height_m = float(p.mie.scale_height_m);
+  u.atmosphere_sun_angular_radius_rad = float(p.sun_angular_radius_rad);
+  u.atmosphere_parameterisation = static_cast<int>(t.spec.parameterisation);
+  u.atmosphere_eq8 = static_cast<int>(eq8);
+  if (t.transmittance)
+    u.atmosphere_transmittance_size = {t.transmittance->width, t.transmittance->height};
+  if (t.scattering)
+    u.atmosphere_scattering_size = {t.scattering->size_v, t.scattering->size_s,
+                                    t.scattering->size_h};
+  if (t.phase) u.atmosphere_phase_size = t.phase->size;
+  return u;
+}
+
+struct Evaluator::Impl {
+  glsl::Shader paper, corrected;  // one per Eq. 8 form (atmosphere_eq8 uniform)
+};
+
+Evaluator::Evaluator(const TableSet& tables, Eq8Form eq8) : impl_(new Impl), tables_(tables) {
+  if (!tables_.transmittance || !tables_.scattering || !tables_.phase)
+    throw ContractError("atmosphere::Evaluator needs all three tables");
+  auto setup = [&](glsl::Shader& s, Eq8Form form) {
+    static_cast<AtmosphereUniforms&>(s) = make_uniforms(tables_, form);
+    s.atmosphere_transmittance = {tables_.transmittance->rgba.data(), tables_.transmittance->width,
+                                  tables_.transmittance->height, 4};
+    s.atmosphere_rayleigh = {tables_.scattering->rayleigh_rgba.data(), tables_.scattering->size_v,
+                             tables_.scattering->size_s, tables_.scattering->size_h, 4};
+    s.atmosphere_mie = {tables_.scattering->mie_rgba.data(), tables_.scattering->size_v,
+                        tables_.scattering->size_s, tables_.scattering->size_h, 4};
+    s.atmosphere_phase = {tables_.phase->rg.data(), tables_.phase->size, 2};
+  };
+  setup(impl_->paper, Eq8Form::paper);
+  setup(impl_->corrected, Eq8Form::corrected);
+  (void)eq8;
+}
+
+Evaluator::~Evaluator() = default;
+
+const AtmosphereUniforms& Evaluator::uniforms() const { return impl_->corrected; }
+
+static AtmosphereScattering convert(const AtmosphereScattering& s) { return s; }
+
+EvaluatorResult Evaluator::evaluate_ray(double r, double mu, double mu_s, double nu, double d,
+                                        Eq8Form eq8) const {
+  glsl::Shader& s = eq8 == Eq8Form::paper ? impl_->paper : impl_->corrected;
+  EvaluatorResult out;
+  float rf = float(r), muf = float(mu), musf = float(mu_s), nuf = float(nu);
+  if (d < 0.0) {
+    auto sc = s.sky_radiance(rf, muf, musf, nuf);
+    out.rayleigh = sc.rayleigh;
+    out.mie = sc.mie;
+    out.transmittance = s.view_transmittance(rf, muf, -1.0f);
+  } else {
+    // d may exceed float's exactness far away; the ray ends are clamped inside anyway.
+    float df = float(d);
+    auto sc = s.segment_radiance(rf, muf, musf, nuf, df);
+    out.rayleigh = sc.rayleigh;
+    out.mie = sc.mie;
+    out.transmittance = s.view_transmittance(rf, muf, df);
+  }
+  return out;
+}
+
+AtmosphereScattering Evaluator::sky_radiance(float r, float mu, float mu_s, float nu) const {
+  return convert(impl_->corrected.sky_radiance(r, mu, mu_s, nu));
+}
+AtmosphereScattering Evaluator::segment_radiance(float r, float mu, float mu_s, float nu,
+                                                 float d) const {
+  return convert(impl_->corrected.segment_radiance(r, mu, mu_s, nu, d));
+}
+glm::vec3 Evaluator::view_transmittance(float r, float mu, float d) const {
+  return impl_->corrected.view_transmittance(r, mu, d);
+}
+glm::vec3 Evaluator::transmittance_to_top(float r, float mu) const {
+  return impl_->corrected.transmittance_to_top(r, mu);
+}
+glm::vec3 Evaluator::transmittance_to_sun(float r, float mu_s) const {
+  return impl_->corrected.transmittance_to_sun(r, mu_s);
+}
+glm::vec3 Evaluator::ground_radiance(float r_g, float mu_s_g, float normal_dot_sun,
+                                     float albedo) const {
+  return impl_->corrected.ground_radiance(r_g, mu_s_g, normal_dot_sun, albedo);
+}
+glm::vec3 Evaluator::terrain_radiance(float r, float mu, float mu_s, float nu, float d,
+                                      float normal_dot_sun, float albedo) const {
+  return impl_->corrected.terrain_radiance(r, mu, mu_s, nu, d, normal_dot_sun, albedo);
+}
+glm::vec3 Evaluator::scattering_uvw(float r, float mu, float mu_s, bool hits_ground,
+                                    bool outside) const {
+  return impl_->corrected.scattering_uvw(r, mu, mu_s, hits_ground, outside);
+}
+glm::vec2 Evaluator::transmittance_uv(float r, float mu) const {
+  return impl_->corrected.transmittance_uv(r, mu);
+}
+
+}  // namespace orrery::atmosphere

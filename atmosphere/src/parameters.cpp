@@ -1,0 +1,161 @@
+#include "orrery/atmosphere/parameters.h"
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+
+#include "orrery/core/error.h"
+
+namespace orrery::atmosphere {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr unsigned kTS = kTransmittanceTable | kScatteringTable;
+
+struct FieldAccess {
+  FieldInfo info;
+  bool min_exclusive;
+  std::function<std::vector<double>(const AtmosphereParameters&)> get;
+  bool only_if_absorption = false;
+};
+
+std::vector<double> rgb(const Rgb& v) { return {v.r, v.g, v.b}; }
+
+const std::vector<FieldAccess>& accessors() {
+  using P = AtmosphereParameters;
+  static const std::vector<FieldAccess> list = {
+      {{"atmosphere.bottom_radius_m", "m", 1e3, 1e8, kTS, false,
+        "planet radius where altitude 0 and density 1 are; at or below the lowest terrain"},
+       false, [](const P& p) { return std::vector<double>{p.bottom_radius_m}; }},
+      {{"atmosphere.top_radius_m", "m", 1e3, 1e8, kTS, false,
+        "outer boundary; nothing scatters above it"},
+       false, [](const P& p) { return std::vector<double>{p.top_radius_m}; }},
+      {{"atmosphere.rayleigh.scattering", "1/m", 0.0, kInf, kTS, true,
+        "Rayleigh scattering (= extinction) at density 1"},
+       false, [](const P& p) { return rgb(p.rayleigh.scattering); }},
+      {{"atmosphere.rayleigh.scale_height_m", "m", 0.0, kInf, kTS, false,
+        "Rayleigh density exp(-h/H)"},
+       true, [](const P& p) { return std::vector<double>{p.rayleigh.scale_height_m}; }},
+      {{"atmosphere.mie.scattering", "1/m", 0.0, kInf, kScatteringTable, true,
+        "Mie scattering at density 1"},
+       false, [](const P& p) { return rgb(p.mie.scattering); }},
+      {{"atmosphere.mie.extinction", "1/m", 0.0, kInf, kTS, true,
+        "Mie extinction at density 1, >= scattering"},
+       false, [](const P& p) { return rgb(p.mie.extinction); }},
+      {{"atmosphere.mie.scale_height_m", "m", 0.0, kInf, kTS, false, "Mie density exp(-h/H)"},
+       true, [](const P& p) { return std::vector<double>{p.mie.scale_height_m}; }},
+      {{"atmosphere.mie.g", "1", -0.999, 0.999, kPhaseTable, false,
+        "Cornette-Shanks asymmetry; only the 1D phase table depends on it"},
+       false, [](const P& p) { return std::vector<double>{p.mie.g}; }},
+      {{"atmosphere.absorption.extinction", "1/m", 0.0, kInf, kTS, true,
+        "absorber (ozone) extinction at density 1"},
+       false, [](const P& p) { return rgb(p.absorption.extinction); }, true},
+      {{"atmosphere.absorption.center_m", "m", -1e8, 1e8, kTS, false,
+        "altitude of the tent's peak"},
+       false, [](const P& p) { return std::vector<double>{p.absorption.center_m}; }, true},
+      {{"atmosphere.absorption.width_m", "m", 0.0, 1e8, kTS, false, "full width of the tent"},
+       true, [](const P& p) { return std::vector<double>{p.absorption.width_m}; }, true},
+      {{"atmosphere.sun_irradiance", "W/m^2 per channel", 0.0, kInf, kNoTable, true,
+        "render-time scale of all sky and ground light"},
+       false, [](const P& p) { return rgb(p.sun_irradiance); }},
+      {{"atmosphere.sun_angular_radius_rad", "rad", 0.0, 0.1, kNoTable, false,
+        "0 = point sun; else the visible fraction of the disc counts (penumbra)"},
+       false, [](const P& p) { return std::vector<double>{p.sun_angular_radius_rad}; }},
+      {{"atmosphere.ground_albedo", "1", 0.0, 1.0, kNoTable, false,
+        "Lambertian albedo (radiance = albedo / pi * irradiance, Eq. 11)"},
+       false, [](const P& p) { return std::vector<double>{p.ground_albedo}; }},
+  };
+  return list;
+}
+
+std::string fmt(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string where(const FieldSources& sources, const std::string& name) {
+  auto it = sources.find(name);
+  if (it == sources.end() || it->second.empty()) return "";
+  return " (" + it->second + ")";
+}
+
+}  // namespace
+
+bool AtmosphereParameters::empty() const {
+  auto zero = [](const Rgb& v) { return v.r == 0.0 && v.g == 0.0 && v.b == 0.0; };
+  return zero(rayleigh.scattering) && zero(mie.scattering) && zero(mie.extinction) &&
+         (!absorption.enabled || zero(absorption.extinction));
+}
+
+const std::vector<FieldInfo>& field_infos() {
+  static const std::vector<FieldInfo> infos = [] {
+    std::vector<FieldInfo> out;
+    for (const auto& a : accessors()) out.push_back(a.info);
+    return out;
+  }();
+  return infos;
+}
+
+const FieldInfo& field_info(const std::string& name) {
+  for (const auto& f : field_infos())
+    if (f.name == name) return f;
+  throw ContractError("atmosphere: no parameter field '" + name + "'");
+}
+
+std::vector<std::string> validation_errors(const AtmosphereParameters& p,
+                                           const FieldSources& sources) {
+  std::vector<std::string> errors;
+  for (const auto& a : accessors()) {
+    if (a.only_if_absorption && !p.absorption.enabled) continue;
+    std::vector<double> values = a.get(p);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      double v = values[i];
+      std::string name = a.info.name + (values.size() > 1 ? "[" + std::to_string(i + 1) + "]" : "");
+      bool bad = !std::isfinite(v) || v > a.info.max_value ||
+                 (a.min_exclusive ? v <= a.info.min_value : v < a.info.min_value);
+      if (bad) {
+        std::string range = (a.min_exclusive ? "(" : "[") + fmt(a.info.min_value) + ", " +
+                            fmt(a.info.max_value) + (std::isinf(a.info.max_value) ? ")" : "]");
+        errors.push_back(name + " = " + fmt(v) + " is outside " + range + " " + a.info.unit +
+                         where(sources, a.info.name));
+      }
+    }
+  }
+  if (std::isfinite(p.bottom_radius_m) && std::isfinite(p.top_radius_m) &&
+      !(p.bottom_radius_m < p.top_radius_m)) {
+    errors.push_back("atmosphere.top_radius_m = " + fmt(p.top_radius_m) +
+                     " must be greater than atmosphere.bottom_radius_m = " +
+                     fmt(p.bottom_radius_m) + where(sources, "atmosphere.top_radius_m"));
+  }
+  for (int c = 0; c < 3; ++c) {
+    if (p.mie.extinction[c] < p.mie.scattering[c]) {
+      errors.push_back("atmosphere.mie.extinction[" + std::to_string(c + 1) + "] = " +
+                       fmt(p.mie.extinction[c]) + " is below atmosphere.mie.scattering[" +
+                       std::to_string(c + 1) + "] = " + fmt(p.mie.scattering[c]) +
+                       " (extinction >= scattering)" + where(sources, "atmosphere.mie.extinction"));
+      break;
+    }
+  }
+  return errors;
+}
+
+void validate(const AtmosphereParameters& params, const FieldSources& sources) {
+  auto errors = validation_errors(params, sources);
+  if (!errors.empty()) throw Error(errors.front());
+}
+
+unsigned changed_tables(const AtmosphereParameters& a, const AtmosphereParameters& b) {
+  unsigned mask = 0;
+  const auto& list = accessors();
+  for (const auto& f : list) {
+    if (f.get(a) != f.get(b)) mask |= f.info.invalidates;
+  }
+  if (a.absorption.enabled != b.absorption.enabled) mask |= kTS;
+  return mask;
+}
+
+}  // namespace orrery::atmosphere

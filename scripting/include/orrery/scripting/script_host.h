@@ -1,0 +1,78 @@
+#pragma once
+// One Lua state per Engine, sandboxed, with the `orrery` API installed (docs/scripting.md).
+// The host drives it: it runs files or strings, resumes scenario tasks once per frame and
+// may interrupt a runaway script from a signal handler. No Lua types in this header.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "orrery/core/engine.h"
+
+namespace orrery::scripting {
+
+struct HostOptions {
+  // Relative file names given to the API (orrery.render{out = ...}) land here.
+  std::filesystem::path out_dir = ".";
+  // Opens io and os and lets the API write anywhere (orrery run --allow-io).
+  bool allow_io = false;
+  // Lua execution time allowed per run_* call (engine work inside API calls is not
+  // counted); 0 = unlimited. A script past it stops with a clear error.
+  double budget_s = 30.0;
+  // VM instructions allowed per run_* call; 0 = unlimited.
+  std::uint64_t instruction_budget = 0;
+  // Frame step of wait() and of animations when the host does not draw frames itself.
+  double fps = 30.0;
+  // Size of orrery.render without width/height.
+  int default_width = 800, default_height = 600;
+  // Where print() and help() write; default stdout.
+  std::function<void(std::string_view)> print;
+};
+
+struct RunResult {
+  bool ok = true;
+  std::string error;  // message, then a traceback
+};
+
+class ScriptHost {
+ public:
+  explicit ScriptHost(Engine& engine, HostOptions options = {});
+  ~ScriptHost();
+  ScriptHost(const ScriptHost&) = delete;
+  ScriptHost& operator=(const ScriptHost&) = delete;
+
+  // Runs a whole file (chunk name "@<path>", so messages say path:line) or a string.
+  // A top-level wait() advances simulation time in fps steps without drawing.
+  RunResult run_file(const std::filesystem::path& file);
+  RunResult run_string(const std::string& code, const std::string& chunk_name = "=(console)");
+
+  // Scenario mode (orrery run --frames): the file's main chunk becomes a task like those
+  // of orrery.spawn; the host calls resume_tasks() once per frame, before stepping.
+  RunResult start_file_task(const std::filesystem::path& file);
+  RunResult resume_tasks();
+  // Runs all tasks to their end, stepping the engine 1/fps per frame without drawing.
+  RunResult drain_tasks();
+  bool has_tasks();
+
+  // Async-signal-safe: the running script stops at its next instruction-count hook with
+  // "interrupted". Cleared when the next run_* call starts.
+  void interrupt();
+
+  // Runs one frame (engine.update(dt_s)), draws it headlessly at width x height and, when
+  // path is not empty, writes it: PNG, or EXR when the name ends in .exr. Throws orrery::Error.
+  void render_frame(int width, int height, const std::filesystem::path& path, double dt_s);
+
+  void set_print(std::function<void(std::string_view)> print);
+  const HostOptions& options() const;
+  Engine& engine();
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace orrery::scripting
