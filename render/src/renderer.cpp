@@ -16,6 +16,7 @@
 #include "orrery/core/geo.h"
 #include "orrery/render/camera_math.h"
 #include "orrery/render/context.h"
+#include "atmosphere_gpu.h"
 #include "planet_mesh.h"
 
 namespace orrery::render {
@@ -34,6 +35,8 @@ struct Renderer::Impl {
   std::map<std::string, gl::Program> programs;  // compiled on first use, by variant
   gl::VertexArray empty_vao;
   PlanetMeshGpu planet_mesh, sky_mesh;
+  AtmosphereGpu atmosphere_gpu;
+  std::shared_ptr<const atmosphere::TableSet> tables_override;
   PassTimings timings;
   std::uint64_t draw_calls = 0;
 
@@ -180,7 +183,22 @@ struct Renderer::Impl {
                  : options.method == AtmosphereMethod::tables           ? 1
                  : options.method == AtmosphereMethod::raymarch_fragment ? 2
                                                                           : 3;
-      if (mode == 1 && !tables_available()) mode = 0;  // tables not built for this planet
+      if (mode == 1) {
+        const atmosphere::TableSet* tables = current_tables(planet);
+        if (!tables) {
+          mode = 0;  // tables not built for this planet (yet)
+        } else {
+          atmosphere_gpu.set_eq8(options.eq8 ? *options.eq8
+                                 : settings.eq8 == Eq8Variant::paper ? atmosphere::Eq8Form::paper
+                                                                      : atmosphere::Eq8Form::corrected);
+          int uploads = atmosphere_gpu.sync(*tables);
+          if (uploads) stats.add("render.table_uploads", uploads);
+          // The tables' own parameters drive the lighting (they may differ from the preset).
+          atmo = tables->params;
+          vu.sun_irradiance = glm::vec3(atmo.sun_irradiance);
+          vu.sun_angular_radius = float(atmo.sun_angular_radius_rad);
+        }
+      }
 
       // Planet pass (back-face culled).
       {
@@ -191,6 +209,7 @@ struct Renderer::Impl {
                                           "#define ATMOSPHERE_MODE " + std::to_string(mode) + "\n");
         set_view_uniforms(prog, vu);
         if (mode >= 2) set_raymarch_uniforms(prog, atmo);
+        if (mode == 1) bind_tables(prog);
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GREATER);
         glEnable(GL_CULL_FACE);
@@ -280,8 +299,13 @@ struct Renderer::Impl {
     stats.times_ms["render"] += timings.total_ms;
   }
 
-  bool tables_available() const { return false; }  // set once atmosphere tables are uploaded
-  void bind_tables(const gl::Program&) const {}
+  // The active planet's tables: the override, else the atmosphere system's.
+  const atmosphere::TableSet* current_tables(Entity planet) const {
+    (void)planet;
+    if (tables_override) return tables_override.get();
+    return nullptr;
+  }
+  void bind_tables(const gl::Program& p) const { atmosphere_gpu.bind(p); }
 
   static atmosphere::AtmosphereParameters planet_atmosphere(const Engine& e, Entity planet) {
     const Planet& p = e.registry().get<Planet>(planet);
@@ -328,9 +352,28 @@ ImageF Renderer::read_display() const {
 }
 Image8 Renderer::read_srgb8() const { return to_srgb8(read_display()); }
 
+ImageF Renderer::read_depth() const {
+  if (!impl_->depth) throw Error("read_depth: nothing has been drawn yet");
+  ImageF img;
+  img.width = impl_->width;
+  img.height = impl_->height;
+  std::vector<float> d(static_cast<std::size_t>(img.width) * img.height);
+  glGetTextureImage(impl_->depth.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, static_cast<GLsizei>(d.size() * sizeof(float)),
+                    d.data());
+  img.rgba.assign(d.size() * 4, 0.0f);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      img.pixel(x, img.height - 1 - y)[0] = d[static_cast<std::size_t>(y) * img.width + x];
+  return img;
+}
+
 void Renderer::present(int fb_width, int fb_height) {
   glBlitNamedFramebuffer(impl_->display_fbo.id(), 0, 0, 0, impl_->width, impl_->height, 0, 0, fb_width, fb_height,
                          GL_COLOR_BUFFER_BIT, GL_LINEAR);
+}
+
+void Renderer::set_tables_override(std::shared_ptr<const atmosphere::TableSet> tables) {
+  impl_->tables_override = std::move(tables);
 }
 
 const PassTimings& Renderer::timings() const { return impl_->timings; }

@@ -370,15 +370,15 @@ vec3 view_transmittance(float r, float mu, float d) {
 
 // ---- Terrain lighting, Eqs. 9-12 ----
 // Eqs. 9-11: sunlight on the ground, reflected by a Lambertian surface as radiance
-// (albedo / pi, which the paper omits), per unit sun irradiance.
-vec3 ground_radiance(float r_g, float mu_s_g, float normal_dot_sun, float albedo) {
+// (albedo / pi, which the paper omits), per unit sun irradiance; albedo is linear RGB.
+vec3 ground_radiance(float r_g, float mu_s_g, float normal_dot_sun, vec3 albedo) {
   const float pi = 3.14159265358979f;
   return albedo / pi * max(normal_dot_sun, 0.0f) * transmittance_to_sun(r_g, mu_s_g);
 }
 // Eq. 12: I''_v = (albedo / pi) I_g T(Pg -> Pv) + I'_v, for a terrain point d metres
 // along the view ray; normal_dot_sun = cos(omega) at the point.
 vec3 terrain_radiance(float r, float mu, float mu_s, float nu, float d, float normal_dot_sun,
-                      float albedo) {
+                      vec3 albedo) {
   AtmosphereRay v = viewer_at_boundary(r, mu, mu_s, nu, d);
   if (v.misses) return vec3(0.0f);
   float r_g = clamp_radius(sqrt(v.d * v.d + 2.0f * v.r * v.mu * v.d + v.r * v.r));

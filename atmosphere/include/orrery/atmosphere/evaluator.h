@@ -67,9 +67,9 @@ class Evaluator {
   glm::vec3 view_transmittance(float r, float mu, float d) const;
   glm::vec3 transmittance_to_top(float r, float mu) const;
   glm::vec3 transmittance_to_sun(float r, float mu_s) const;
-  glm::vec3 ground_radiance(float r_g, float mu_s_g, float normal_dot_sun, float albedo) const;
+  glm::vec3 ground_radiance(float r_g, float mu_s_g, float normal_dot_sun, const glm::vec3& albedo) const;
   glm::vec3 terrain_radiance(float r, float mu, float mu_s, float nu, float d,
-                             float normal_dot_sun, float albedo) const;
+                             float normal_dot_sun, const glm::vec3& albedo) const;
   glm::vec3 scattering_uvw(float r, float mu, float mu_s, bool hits_ground, bool outside) const;
   glm::vec2 transmittance_uv(float r, float mu) const;
 

@@ -5,8 +5,11 @@
 // engine.update(dt), then renderer.draw(width, height). GL state is restored afterwards.
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "orrery/atmosphere/evaluator.h"
+#include "orrery/atmosphere/tables.h"
 #include "orrery/core/engine.h"
 #include "orrery/core/image.h"
 
@@ -36,6 +39,8 @@ struct RendererOptions {
   int planet_segments = 256;
   int sky_rings = 128;          // sky sphere (SkyGeometry::sphere or raymarch_vertex)
   int sky_segments = 128;
+  // Eq. 8 form for the tables method; unset = the scene's SceneSettings::eq8.
+  std::optional<atmosphere::Eq8Form> eq8;
 };
 
 const char* to_string(AtmosphereMethod m);
@@ -55,8 +60,14 @@ class Renderer {
   ImageF read_hdr() const;      // linear radiance (before exposure), RGBA float
   ImageF read_display() const;  // after exposure and tone map, linear [0,1]
   Image8 read_srgb8() const;    // 8-bit sRGB
+  // Reversed-Z depth (1 at the near plane, 0 at infinity), rows top to bottom, in R.
+  ImageF read_depth() const;
   // Copies the tone-mapped image to the context's default framebuffer (windows).
   void present(int framebuffer_width, int framebuffer_height);
+
+  // Tables to draw the active planet with, instead of the atmosphere system's (tests and
+  // benchmarks that compare one table set against the reference). nullptr restores.
+  void set_tables_override(std::shared_ptr<const atmosphere::TableSet> tables);
 
   const PassTimings& timings() const;
   std::uint64_t backend_draw_calls() const;  // the backend's own count, for tests
