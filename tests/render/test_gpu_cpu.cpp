@@ -31,7 +31,8 @@ render::GlContext& context() {
   return *ctx;
 }
 
-std::shared_ptr<const atmosphere::TableSet> small_tables(atmosphere::Parameterisation param) {
+std::shared_ptr<const atmosphere::TableSet> small_tables(atmosphere::Parameterisation param,
+                                                         const std::string& planet = "earth") {
   atmosphere::TableSpec spec;
   spec.sizes.transmittance_mu = 64;
   spec.sizes.transmittance_h = 16;
@@ -43,7 +44,7 @@ std::shared_ptr<const atmosphere::TableSet> small_tables(atmosphere::Parameteris
   spec.transmittance_samples = 32;
   spec.parameterisation = param;
   return std::make_shared<atmosphere::TableSet>(
-      atmosphere::TableSet::build(atmosphere::preset("earth"), spec));
+      atmosphere::TableSet::build(atmosphere::preset(planet), spec));
 }
 
 struct Comparison {
@@ -159,3 +160,83 @@ INSTANTIATE_TEST_SUITE_P(Views, GpuCpu,
                          ::testing::Combine(::testing::Range(0, 4), ::testing::Values(0, 1), ::testing::Values(1)));
 INSTANTIATE_TEST_SUITE_P(PaperEq8, GpuCpu,
                          ::testing::Combine(::testing::Values(0, 1), ::testing::Values(0), ::testing::Values(0)));
+
+// Renders with the paper's and the corrected Eq. 8 and measures both against the exact
+// reference integrator: the sky (no Eq. 8 involved) is identical in both, the terrain
+// differs where flaw D predicts (the far segment Pg -> Pb is not empty: Mars' surface at
+// the areoid lies above the atmosphere's bottom radius, which reaches down into Hellas),
+// and the corrected form is the closer one. The errors are printed for the record.
+TEST(GpuReference, Eq8FormsAgainstTheReference) {
+  const scene::CameraPose pose{-10, -70, 3000, 90, -8, 60};
+  Engine engine;
+  scene::create_planet(engine, "mars");
+  Entity cam = scene::create_camera(engine, pose);
+  scene::set_sun_zenith_azimuth(engine, 60, 120);
+  engine.update(0);
+  auto tables = small_tables(atmosphere::Parameterisation::improved, "mars");
+  const int w = 32, h = 24;
+  ImageF img[2], depth;
+  for (int form = 0; form < 2; ++form) {
+    render::RendererOptions opt;
+    opt.eq8 = form ? atmosphere::Eq8Form::corrected : atmosphere::Eq8Form::paper;
+    render::Renderer r(engine, context(), opt);
+    r.set_tables_override(tables);
+    r.draw(w, h);
+    img[form] = r.read_hdr();
+    depth = r.read_depth();
+  }
+  atmosphere::ReferenceIntegrator ref(tables->params);
+  const Transform& tf = engine.registry().get<Transform>(cam);
+  const Camera& cc = engine.registry().get<Camera>(cam);
+  glm::dvec3 sun = engine.registry().get<Sun>(engine.settings().sun).direction;
+  glm::dvec3 e = tables->params.sun_irradiance;
+  glm::dvec3 fwd = tf.orientation * glm::dvec3(0, 0, -1);
+  double err_ground[2] = {0, 0}, err_sky[2] = {0, 0};
+  int n_ground = 0, n_sky = 0;
+  double max_sky_diff = 0, max_ground_diff = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      glm::dvec3 dir = render::pixel_ray(tf.orientation, geo::deg_to_rad(cc.fov_y_deg), w, h, x, y);
+      double r = glm::length(tf.position_m);
+      glm::dvec3 up = tf.position_m / r;
+      double mu = glm::dot(up, dir), mu_s = glm::dot(up, sun), nu = glm::dot(dir, sun);
+      float z = depth.pixel(x, y)[0];
+      glm::dvec3 exact;
+      bool ground = z > 0.0f;
+      if (ground) {
+        double d = cc.near_m / z / glm::dot(dir, fwd);
+        glm::dvec3 p = tf.position_m + dir * d;
+        double rg = glm::length(p);
+        glm::dvec3 n = p / rg;
+        auto seg = ref.evaluate(r, mu, mu_s, nu, d);
+        glm::dvec3 t_sun = ref.transmittance_to_sun(rg, glm::dot(n, sun));
+        glm::dvec3 reflected = 0.3 / geo::kPi * std::max(0.0, glm::dot(n, sun)) * t_sun * seg.transmittance;
+        exact = (seg.rayleigh + seg.mie + reflected) * e;
+      } else {
+        auto s = ref.evaluate(r, mu, mu_s, nu);
+        exact = (s.rayleigh + s.mie) * e;
+      }
+      for (int form = 0; form < 2; ++form) {
+        const float* g = img[form].pixel(x, y);
+        double rel = 0;
+        for (int c = 0; c < 3; ++c) rel += std::abs(g[c] - exact[c]) / std::max(1e-9, exact[c]) / 3;
+        (ground ? err_ground : err_sky)[form] += rel;
+      }
+      double diff = 0;
+      for (int c = 0; c < 3; ++c) diff = std::max(diff, double(std::abs(img[0].pixel(x, y)[c] - img[1].pixel(x, y)[c])));
+      if (ground) max_ground_diff = std::max(max_ground_diff, diff), ++n_ground;
+      else max_sky_diff = std::max(max_sky_diff, diff), ++n_sky;
+    }
+  ASSERT_GT(n_ground, 0);
+  ASSERT_GT(n_sky, 0);
+  for (int f = 0; f < 2; ++f) {
+    err_ground[f] /= n_ground;
+    err_sky[f] /= n_sky;
+  }
+  std::printf("mean relative error vs reference (Mars, tables 16x16x32): sky %.3f %%; terrain: paper Eq. 8 %.2f %%, corrected %.2f %%\n",
+              100 * err_sky[1], 100 * err_ground[0], 100 * err_ground[1]);
+  EXPECT_EQ(max_sky_diff, 0.0) << "the sky does not involve Eq. 8";
+  EXPECT_GT(max_ground_diff, 1e-4) << "flaw D changes the terrain";
+  EXPECT_LT(err_ground[1], err_ground[0]) << "the corrected form is closer to the reference";
+  EXPECT_LT(err_ground[1], 0.05);
+}
