@@ -1,0 +1,87 @@
+// orrery run: runs a Lua scenario (docs/scripting.md). Headless with --frames N it steps
+// 1/fps of simulation time per frame and writes DIR/frame_00000.png, ... (same bytes on
+// every run); without --frames the script runs to its end.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "command.h"
+#include "orrery/core/engine.h"
+#include "orrery/core/error.h"
+#include "orrery/core/file_util.h"
+#include "orrery/scripting/script_host.h"
+
+namespace orrery::cli {
+namespace {
+
+const char* kUsage =
+    "usage: orrery run FILE.lua [--headless] [--fps 30 --frames N] [--width W --height H]\n"
+    "                  [--out DIR] [--budget-s S] [--allow-io] [--data-path DIR]\n"
+    "Runs a Lua scenario. Relative file names given to the API land in DIR (default .).\n"
+    "  --frames N    step 1/fps of simulation time per frame and write DIR/frame_00000.png ...\n"
+    "  --fps F       frames per second of simulation time (default 30)\n"
+    "  --width W, --height H   frame size (default 800x600)\n"
+    "  --budget-s S  Lua time allowed before the script is stopped (default 60; 0 = none)\n"
+    "  --allow-io    open Lua's io and os libraries and let the API write anywhere\n"
+    "  --headless    never open a window (this build always renders headlessly)\n";
+
+int run_run(const std::vector<std::string>& argv) {
+  Args args(argv, {"fps", "frames", "width", "height", "out", "budget-s", "data-path"},
+            {"headless", "allow-io"}, 1);
+  if (args.help()) {
+    std::fputs(kUsage, stdout);
+    return kOk;
+  }
+  if (args.positional().empty()) throw UsageError{"missing the script FILE.lua"};
+  std::filesystem::path file = args.positional()[0];
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) throw Error("script '" + file.string() + "' does not exist");
+  double fps = args.number("fps", 30, 1e-3, 1000);
+  long frames = args.integer("frames", -1, 0, 10000000);
+  int width = static_cast<int>(args.integer("width", 800, 1, 16384));
+  int height = static_cast<int>(args.integer("height", 600, 1, 16384));
+  std::filesystem::path out = args.value_or("out", ".");
+  ensure_writable_directory(out);
+
+  Engine engine;
+  if (auto dp = args.value("data-path")) engine.data_path().prepend(*dp);
+  scripting::HostOptions options;
+  options.out_dir = out;
+  options.allow_io = args.flag("allow-io");
+  options.budget_s = args.number("budget-s", 60, 0, 1e7);
+  options.fps = fps;
+  options.default_width = width;
+  options.default_height = height;
+  scripting::ScriptHost host(engine, options);
+
+  auto fail = [&](const scripting::RunResult& r) -> int {
+    std::fprintf(stderr, "orrery run: error: %s\n", r.error.c_str());
+    return kFailure;
+  };
+  if (frames < 0) {
+    scripting::RunResult r = host.run_file(file);
+    if (r.ok) r = host.drain_tasks();
+    return r.ok ? kOk : fail(r);
+  }
+  // Frame i shows simulation time i / fps: advance the clock, let the tasks that are due
+  // move the camera and sun, then run the systems on that state and draw.
+  scripting::RunResult r = host.start_file_task(file);
+  if (!r.ok) return fail(r);
+  for (long i = 0; i < frames; ++i) {
+    if (i > 0) {
+      engine.update(1.0 / fps);
+      r = host.resume_tasks();
+      if (!r.ok) return fail(r);
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05ld.png", i);
+    host.render_frame(width, height, out / name, 0.0);
+  }
+  std::printf("wrote %ld frame(s) of %dx%d to %s\n", frames, width, height, out.string().c_str());
+  return kOk;
+}
+
+CommandRegistrar reg{{"run", "run a Lua scenario (flyovers, frame sequences)", kUsage, run_run}};
+
+}  // namespace
+}  // namespace orrery::cli

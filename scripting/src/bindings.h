@@ -1,0 +1,39 @@
+#pragma once
+// The API's object types and the pieces split across files. Internal to scripting/.
+#include <lua.hpp>
+
+#include <string>
+
+#include "orrery/core/entity.h"
+#include "properties.h"
+
+namespace orrery::scripting {
+
+// Object types of the API (api.cpp); static, so handles can point at them.
+const ObjectType& planet_type();
+const ObjectType& camera_type();
+const ObjectType& sun_type();
+const ObjectType& settings_type();
+const ObjectType& terrain_type();
+
+// planet.atmosphere (atmosphere_view.cpp): a live view of the planet's parameters.
+void register_atmosphere_view(lua_State* L);
+void push_atmosphere_view(lua_State* L, Entity planet);
+// planet.atmosphere = TABLE: replaces the planet's parameters (fields missing from the
+// table keep the planet's preset values).
+void assign_atmosphere(lua_State* L, Entity planet, int table_idx);
+// The parameters of a preset as a plain table in the params schema.
+void push_preset_atmosphere(lua_State* L, const std::string& preset);
+// help() of an atmosphere view at idx, or "" when idx is not one.
+std::string atmosphere_view_help(lua_State* L, int idx);
+// Completion candidates of an atmosphere view at idx (empty when not one).
+std::vector<std::string> atmosphere_view_fields(lua_State* L, int idx);
+
+// Minimal OpenEXR writer (uncompressed scanlines, float RGBA), atomic.
+struct ImageFView {
+  int width, height;
+  const float* rgba;
+};
+void write_exr(const std::string& path, const ImageFView& image);
+
+}  // namespace orrery::scripting

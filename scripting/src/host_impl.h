@@ -1,0 +1,80 @@
+#pragma once
+// ScriptHost::Impl: the Lua state, its sandbox, the execution budget and the bindings'
+// shared state. Internal to scripting/.
+#include <lua.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "orrery/scripting/script_host.h"
+
+namespace orrery::render {
+class GlContext;
+class Renderer;
+}  // namespace orrery::render
+
+namespace orrery::scripting {
+
+struct ScriptHost::Impl {
+  Impl(Engine& engine, HostOptions options);
+  ~Impl();
+
+  Engine& engine;
+  HostOptions options;
+  lua_State* L = nullptr;
+
+  // Budget of the current run_* call.
+  std::atomic<bool> interrupt_requested{false};
+  std::chrono::steady_clock::time_point budget_start;
+  std::chrono::steady_clock::duration excluded{};  // time spent in engine work
+  std::uint64_t instructions = 0;
+  std::string tripped;  // non-empty once the budget stopped the script
+
+  // Lazily created GL resources for orrery.render (headless).
+  std::unique_ptr<render::GlContext> gl;
+  std::unique_ptr<render::Renderer> renderer;
+
+  int prelude_ref = LUA_NOREF;  // table of the prelude's host entry points
+
+  void begin_run();
+  // Calls the function on top of the stack with nargs under the traceback handler.
+  RunResult call(int nargs);
+  RunResult load_file(const std::filesystem::path& file);  // pushes the chunk on success
+  RunResult call_prelude(const char* entry);
+  void print(std::string_view text) const;
+  // Resolves a file name given to the API: relative names land in out_dir; anything
+  // outside out_dir needs allow_io. Creates parent directories. Throws orrery::Error.
+  std::filesystem::path output_path(const std::string& name, const char* what) const;
+  render::Renderer& ensure_renderer();
+  // engine.update(dt_s), draw, and (when path is not empty) write PNG, or EXR for .exr.
+  void render_frame(int width, int height, const std::filesystem::path& path, double dt_s);
+};
+
+// The Impl of the state L (kept in the state's extra space, shared by its coroutines).
+ScriptHost::Impl& host_of(lua_State* L);
+
+// Excludes engine work (render, step, export) from the Lua time budget.
+class BudgetPause {
+ public:
+  explicit BudgetPause(ScriptHost::Impl& h) : h_(h), t0_(std::chrono::steady_clock::now()) {}
+  ~BudgetPause() { h_.excluded += std::chrono::steady_clock::now() - t0_; }
+  BudgetPause(const BudgetPause&) = delete;
+  BudgetPause& operator=(const BudgetPause&) = delete;
+
+ private:
+  ScriptHost::Impl& h_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// Message handler for lua_pcall: message plus traceback (kept once for task errors).
+int traceback_handler(lua_State* L);
+
+// Installs the `orrery` table and the globals help/wait/spawn (api.cpp).
+void install_api(ScriptHost::Impl& host);
+// Source of the Lua half of the API (prelude.cpp): scheduler, paths, animations.
+const char* prelude_source();
+inline constexpr const char* kPreludeChunk = "=[orrery]";
+
+}  // namespace orrery::scripting

@@ -1,0 +1,13 @@
+#pragma once
+// The one place that knows where a planet's atmosphere parameters live in the registry.
+#include "orrery/atmosphere/parameters.h"
+#include "orrery/core/engine.h"
+
+namespace orrery::scripting {
+
+// The planet's parameters (its preset's when none were set yet).
+atmosphere::AtmosphereParameters planet_atmosphere(const Engine& engine, Entity planet);
+// Writes them through Registry::patch (or emplace), so change ticks see the write.
+void set_planet_atmosphere(Engine& engine, Entity planet, const atmosphere::AtmosphereParameters& params);
+
+}  // namespace orrery::scripting
