@@ -388,29 +388,73 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
         a_m[q] = medium.mie_density(r_node[q]) * dt[q] * tv;
       }
     }
-    // Height taps of the transmittance table per node (they do not depend on the sun).
-    std::vector<TransmittanceSampler::Tap> ytap(n);
-    for (int q = 0; q < n; ++q) ytap[q] = TransmittanceSampler::tap(sampler.v_of_r(r_node[q]), trans.height);
+    // Per node, what does not depend on the sun: the transmittance table's two rows and
+    // their weight (height), the horizon cosine (shadow test), the improved mapping's
+    // distance range; and the weights as float.
+    struct Node {
+      double t, r, inv_r, mu_horizon, d_min, inv_range, room;
+      const float* row0;
+      const float* row1;
+      float fy;
+      float ar[3], am[3];
+    };
+    std::vector<Node> nodes(n);
+    const int tw = trans.width;
+    for (int q = 0; q < n; ++q) {
+      Node& nd = nodes[q];
+      nd.t = t_node[q];
+      nd.r = r_node[q];
+      nd.inv_r = 1.0 / nd.r;
+      nd.mu_horizon = -safe_sqrt(1.0 - (g.rb * nd.inv_r) * (g.rb * nd.inv_r));
+      double rho_q = g.rho(nd.r);
+      nd.d_min = g.rt - nd.r;
+      nd.inv_range = 1.0 / (rho_q + g.big_h - nd.d_min);
+      nd.room = g.rt * g.rt - nd.r * nd.r;
+      auto y = TransmittanceSampler::tap(sampler.v_of_r(nd.r), trans.height);
+      nd.row0 = &trans.rgba[static_cast<std::size_t>(y.i0) * tw * 4];
+      nd.row1 = &trans.rgba[static_cast<std::size_t>(y.i1) * tw * 4];
+      nd.fy = float(y.f);
+      for (int c = 0; c < 3; ++c) {
+        nd.ar[c] = float(a_r[q][c]);
+        nd.am[c] = float(a_m[q][c]);
+      }
+    }
 
     const double sin_v = safe_sqrt(1.0 - mu * mu);
+    const double x_scale = tw - 1;
     for (int j = 0; j < s.size_s; ++j) {
       const double mu_s = mu_s_of[j];
       // The sun in the view's vertical plane, on the view's side (flaw A).
       const double nu = mu * mu_s + sin_v * safe_sqrt(1.0 - mu_s * mu_s);
-      Rgb sum_r(0.0), sum_m(0.0);
-      for (int q = 0; q < n; ++q) {
-        double rq = r_node[q];
-        double mu_s_q = clamp_cosine((r * mu_s + t_node[q] * nu) / rq);
-        if (ray_hits_ground(g.rb, rq, mu_s_q)) continue;  // planet's shadow
-        Rgb ts = sampler.row(ytap[q], sampler.u_of_mu(rq, mu_s_q));
-        sum_r += a_r[q] * ts;
-        sum_m += a_m[q] * ts;
+      float sum_r[3] = {0.0f, 0.0f, 0.0f}, sum_m[3] = {0.0f, 0.0f, 0.0f};
+      for (const Node& nd : nodes) {
+        double mu_s_q = (r * mu_s + nd.t * nu) * nd.inv_r;
+        if (mu_s_q < nd.mu_horizon) continue;  // the planet's shadow
+        mu_s_q = std::min(mu_s_q, 1.0);
+        double u;
+        if (paper) {
+          u = 0.5 * (mu_s_q + 1.0);
+        } else {
+          double d = -nd.r * mu_s_q + std::sqrt(std::max(0.0, nd.r * nd.r * mu_s_q * mu_s_q + nd.room));
+          u = std::clamp((d - nd.d_min) * nd.inv_range, 0.0, 1.0);
+        }
+        double x = u * x_scale;
+        int xi = std::min(int(x), tw - 2);
+        float fx = float(x - xi);
+        const float* a0 = nd.row0 + 4 * xi;
+        const float* a1 = nd.row1 + 4 * xi;
+        for (int c = 0; c < 3; ++c) {
+          float lo = a0[c] + fx * (a0[c + 4] - a0[c]);
+          float hi = a1[c] + fx * (a1[c + 4] - a1[c]);
+          float ts = lo + nd.fy * (hi - lo);
+          sum_r[c] += nd.ar[c] * ts;
+          sum_m[c] += nd.am[c] * ts;
+        }
       }
       std::size_t idx = ((static_cast<std::size_t>(k) * s.size_s + j) * s.size_v + i) * 4;
-      Rgb out_r = sum_r * p.rayleigh.scattering, out_m = sum_m * p.mie.scattering;
       for (int c = 0; c < 3; ++c) {
-        s.rayleigh_rgba[idx + c] = float(out_r[c]);
-        s.mie_rgba[idx + c] = float(out_m[c]);
+        s.rayleigh_rgba[idx + c] = float(double(sum_r[c]) * p.rayleigh.scattering[c]);
+        s.mie_rgba[idx + c] = float(double(sum_m[c]) * p.mie.scattering[c]);
       }
     }
   };
