@@ -7,10 +7,13 @@
 #define ATMOSPHERE_MODE 0
 #endif
 #include "common/view.glsl"
+#include "common/albedo.glsl"
 #include "atmosphere/raymarch.glsl"
 in vec3 v_position_rel;
 in vec3 v_normal;
 in vec3 v_albedo;
+in float v_altitude;
+#include "common/surface.glsl"
 #if ATMOSPHERE_MODE == 3
 in vec3 v_inscatter;
 in vec3 v_transmittance;
@@ -21,13 +24,15 @@ const float kPi = 3.14159265358979;
 void main() {
   vec3 n = normalize(v_normal);
   float cos_omega = max(dot(n, u_sun_direction), 0.0);
-  vec3 reflected = v_albedo / kPi * u_sun_irradiance * cos_omega;
+  vec3 albedo = surface_albedo(v_albedo, u_camera_position + v_position_rel);
+  vec3 reflected = albedo / kPi * u_sun_irradiance * cos_omega;
 #if ATMOSPHERE_MODE == 0
   out_radiance = vec4(reflected, 1.0);
 #elif ATMOSPHERE_MODE == 2
-  float d = length(v_position_rel);
-  vec3 dir = v_position_rel / d;
-  vec3 ground_p = u_camera_position + v_position_rel;
+  vec3 rel = surface_point_rel(u_camera_position, v_position_rel, v_altitude);
+  float d = length(rel);
+  vec3 dir = rel / d;
+  vec3 ground_p = u_camera_position + rel;
   vec3 tau_sun = rm_optical_depth_to_sun(ground_p + n * 1.0, u_sun_direction);
   vec3 t_sun = tau_sun.x < 0.0 ? vec3(0.0) : exp(-tau_sun);
   vec3 t_view;

@@ -7,12 +7,13 @@
 layout(location = 0) in vec3 a_position_rel;  // vertex - camera, metres
 layout(location = 1) in vec3 a_normal;        // surface normal, world frame
 layout(location = 2) in vec3 a_albedo;        // linear albedo
-uniform mat4 u_view_projection;               // rotation-only view, reversed-Z infinite
 out vec3 v_position_rel;
 out vec3 v_normal;
 out vec3 v_albedo;
-#if ATMOSPHERE_MODE == 3
+out float v_altitude;  // vertex altitude above the camera radius (common/surface.glsl)
 #include "common/view.glsl"
+#include "common/surface.glsl"
+#if ATMOSPHERE_MODE == 3
 #include "atmosphere/raymarch.glsl"
 out vec3 v_inscatter;
 out vec3 v_transmittance;
@@ -20,6 +21,7 @@ out vec3 v_sun_transmittance;
 #endif
 void main() {
   v_position_rel = a_position_rel;
+  v_altitude = altitude_above_camera(u_camera_position, a_position_rel);
   v_normal = a_normal;
   v_albedo = a_albedo;
 #if ATMOSPHERE_MODE == 3

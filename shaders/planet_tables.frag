@@ -3,20 +3,25 @@
 // and ground (paper or corrected form, atmosphere_eq8), Eqs. 9-12 for the attenuated,
 // Lambert-reflected sunlight (albedo / pi). All in evaluate.glsl, shared with the CPU.
 #include "common/view.glsl"
+#include "common/albedo.glsl"
 #include "atmosphere/evaluate.glsl"
 in vec3 v_position_rel;
 in vec3 v_normal;
 in vec3 v_albedo;
+in float v_altitude;
+#include "common/surface.glsl"
 out vec4 out_radiance;
 void main() {
-  float d = length(v_position_rel);
-  vec3 dir = v_position_rel / d;
+  vec3 rel = surface_point_rel(u_camera_position, v_position_rel, v_altitude);
+  float d = length(rel);
+  vec3 dir = rel / d;
   float r = length(u_camera_position);
   vec3 up = u_camera_position / r;
   float mu = dot(up, dir);
   float mu_s = dot(up, u_sun_direction);
   float nu = dot(dir, u_sun_direction);
   float n_dot_s = dot(normalize(v_normal), u_sun_direction);
-  vec3 radiance = terrain_radiance(r, mu, mu_s, nu, d, n_dot_s, v_albedo);
+  vec3 albedo = surface_albedo(v_albedo, u_camera_position + v_position_rel);
+  vec3 radiance = terrain_radiance(r, mu, mu_s, nu, d, n_dot_s, albedo);
   out_radiance = vec4(radiance * u_sun_irradiance, 1.0);
 }

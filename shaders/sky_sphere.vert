@@ -2,8 +2,8 @@
 // The paper's sky sphere: a shell just inside the atmosphere's outer boundary, front faces
 // culled from inside. The fragment shader evaluates the atmosphere per fragment along
 // the direction to the shell vertex.
+#include "common/view.glsl"
 layout(location = 0) in vec3 a_position_rel;
-uniform mat4 u_view_projection;
 out vec3 v_position_rel;
 void main() {
   v_position_rel = a_position_rel;

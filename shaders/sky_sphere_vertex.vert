@@ -6,7 +6,6 @@
 layout(location = 0) in vec3 a_position_rel;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_albedo;
-uniform mat4 u_view_projection;
 out vec3 v_radiance;
 out vec3 v_position_rel;
 void main() {

@@ -4,6 +4,9 @@
 // its boundary (evaluate.glsl). Full-screen triangle, or the paper's sky sphere.
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
+#include "common/albedo.glsl"
+uniform float u_ground_radius_m;  // the planet's reference radius (sea level / areoid)
+uniform vec3 u_ground_albedo;     // used where there is no albedo map
 #ifdef SKY_SPHERE
 in vec3 v_position_rel;
 #else
@@ -21,9 +24,24 @@ void main() {
   float mu = dot(up, dir);
   float mu_s = dot(up, u_sun_direction);
   float nu = dot(dir, u_sun_direction);
-  AtmosphereScattering s = sky_radiance(r, mu, mu_s, nu);
-  vec3 radiance = (s.rayleigh + s.mie) * u_sun_irradiance;
-  if (!ray_hits_ground(max(r, atmosphere_bottom_radius_m), mu))
-    radiance += sun_disc_radiance(dir) * view_transmittance(r, mu, -1.0);
+  // Rays that meet the reference sphere but no mesh fragment (between a coarse mesh's
+  // silhouette and the true horizon, or through a crack) see the smooth ground, shaded
+  // like the terrain, so the planet's outline stays exact at any mesh resolution.
+  float b = dot(u_camera_position, dir);
+  float c = dot(u_camera_position, u_camera_position) - u_ground_radius_m * u_ground_radius_m;
+  float disc = b * b - c;
+  vec3 radiance;
+  if (disc >= 0.0 && -b - sqrt(disc) > 0.0) {
+    float d = c / (-b + sqrt(disc));  // near root without cancellation
+    vec3 p = u_camera_position + dir * d;
+    vec3 n = normalize(p);
+    radiance = terrain_radiance(r, mu, mu_s, nu, d, dot(n, u_sun_direction),
+                                surface_albedo(u_ground_albedo, p)) * u_sun_irradiance;
+  } else {
+    AtmosphereScattering s = sky_radiance(r, mu, mu_s, nu);
+    radiance = (s.rayleigh + s.mie) * u_sun_irradiance;
+    if (!ray_hits_ground(max(r, atmosphere_bottom_radius_m), mu))
+      radiance += sun_disc_radiance(dir) * view_transmittance(r, mu, -1.0);
+  }
   out_radiance = vec4(radiance, 1.0);
 }

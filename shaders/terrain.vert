@@ -10,15 +10,16 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 layout(location = 3) in vec3 a_albedo;
 layout(location = 4) in float a_elevation_m;
-uniform mat4 u_view_projection;
 uniform vec3 u_origin_rel;
 uniform int u_ocean;            // 1: elevation < 0 is water at sea level
 uniform vec3 u_ocean_albedo;
 out vec3 v_position_rel;
 out vec3 v_normal;
 out vec3 v_albedo;
-#if ATMOSPHERE_MODE == 3
+out float v_altitude;  // vertex altitude above the camera radius (common/surface.glsl)
 #include "common/view.glsl"
+#include "common/surface.glsl"
+#if ATMOSPHERE_MODE == 3
 #include "atmosphere/raymarch.glsl"
 out vec3 v_inscatter;
 out vec3 v_transmittance;
@@ -27,6 +28,7 @@ out vec3 v_sun_transmittance;
 void main() {
   vec3 rel = u_origin_rel + a_position;
   v_position_rel = rel;
+  v_altitude = altitude_above_camera(u_camera_position, rel);
   v_normal = a_normal;
   v_albedo = (u_ocean == 1 && a_elevation_m < 0.0) ? u_ocean_albedo : a_albedo;
 #if ATMOSPHERE_MODE == 3

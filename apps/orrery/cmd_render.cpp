@@ -17,13 +17,15 @@ namespace {
 const char* kUsage =
     "usage: orrery render --out DIR [--scene NAME|all] [--width W] [--height H]\n"
     "                     [--method tables|raymarch-fragment|raymarch-vertex|none]\n"
-    "                     [--view-samples N] [--light-samples N] [--data-path DIR] [--list]\n"
+    "                     [--view-samples N] [--light-samples N] [--sphere]\n"
+    "                     [--data-path DIR] [--list]\n"
     "Renders the paper's Figure 4 views headlessly (EGL, no display needed) to DIR/NAME.png\n"
-    "(default all, 800x600) and prints precompute, per-pass and per-frame times.\n";
+    "(default all, 800x600) and prints precompute, per-pass and per-frame times.\n"
+    "--sphere draws a smooth tessellated sphere instead of the terrain.\n";
 
 int run_render(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "scene", "width", "height", "data-path", "method", "view-samples", "light-samples"},
-            {"list"});
+            {"list", "sphere"});
   if (args.help()) {
     std::fputs(kUsage, stdout);
     return kOk;
@@ -54,6 +56,7 @@ int run_render(const std::vector<std::string>& argv) {
   else if (method == "raymarch-vertex") options.method = render::AtmosphereMethod::raymarch_vertex;
   else if (method == "none") options.method = render::AtmosphereMethod::none;
   else throw UsageError{"--method '" + method + "' is not one of tables, raymarch-fragment, raymarch-vertex, none"};
+  options.force_sphere = args.flag("sphere");
   options.view_samples = static_cast<int>(args.integer("view-samples", 32, 1, 4096));
   options.light_samples = static_cast<int>(args.integer("light-samples", 8, 1, 4096));
   ensure_writable_directory(out);
@@ -64,6 +67,7 @@ int run_render(const std::vector<std::string>& argv) {
     Engine engine;
     if (auto dp = args.value("data-path")) engine.data_path().prepend(*dp);
     scene::build_scene(engine, *s);
+    scene::set_viewport(engine, width, height);
     auto t0 = std::chrono::steady_clock::now();
     const FrameStats& st = engine.update(0.0);
     double precompute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -10,14 +10,18 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "gl_util.h"
+#include "orrery/atmosphere/atmosphere_system.h"
 #include "orrery/atmosphere/parameters.h"
+#include "orrery/terrain/terrain_system.h"
 #include "orrery/core/components.h"
 #include "orrery/core/error.h"
 #include "orrery/core/geo.h"
 #include "orrery/render/camera_math.h"
 #include "orrery/render/context.h"
+#include "orrery/render/scene.h"
 #include "atmosphere_gpu.h"
 #include "planet_mesh.h"
+#include "terrain_mesh_gpu.h"
 
 namespace orrery::render {
 
@@ -35,6 +39,30 @@ struct Renderer::Impl {
   std::map<std::string, gl::Program> programs;  // compiled on first use, by variant
   gl::VertexArray empty_vao;
   PlanetMeshGpu planet_mesh, sky_mesh;
+  TerrainMeshGpu terrain_gpu;
+  gl::Texture albedo_map;
+  const terrain::AlbedoSource* albedo_uploaded = nullptr;
+
+  // The terrain's colour map as a texture (uploaded once per source).
+  void bind_albedo(const gl::Program& prog, const terrain::AlbedoSource* src) {
+    bool has = src && src->has_image();
+    if (has && src != albedo_uploaded) {
+      albedo_map = gl::make_texture(GL_TEXTURE_2D);
+      glTextureStorage2D(albedo_map.id(), 1, GL_RGB16F, src->width(), src->height());
+      glTextureSubImage2D(albedo_map.id(), 0, 0, 0, src->width(), src->height(), GL_RGB, GL_FLOAT,
+                          src->linear_rgb().data());
+      glTextureParameteri(albedo_map.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTextureParameteri(albedo_map.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTextureParameteri(albedo_map.id(), GL_TEXTURE_WRAP_S, GL_REPEAT);
+      glTextureParameteri(albedo_map.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      albedo_uploaded = src;
+    }
+    glUniform1i(prog.uniform("u_has_albedo_map"), has ? 1 : 0);
+    if (has) {
+      glUniform1f(prog.uniform("u_albedo_lon_left_deg"), float(src->lon_left_deg()));
+      glBindTextureUnit(5, albedo_map.id());
+    }
+  }
   AtmosphereGpu atmosphere_gpu;
   std::shared_ptr<const atmosphere::TableSet> tables_override;
   PassTimings timings;
@@ -48,6 +76,7 @@ struct Renderer::Impl {
     empty_vao = gl::make_vertex_array();
     planet_mesh.init();
     sky_mesh.init();
+    terrain_gpu.init();
   }
 
   const gl::Program& program(const std::string& vs, const std::string& fs, const std::string& defines = "") {
@@ -128,6 +157,7 @@ struct Renderer::Impl {
     auto t_frame = clock_type::now();
     ctx.make_current();
     ensure_targets(w, h);
+    scene::set_viewport(engine, w, h);  // the terrain's pixel error, for the next update
     timings = PassTimings{};
     FrameStats& stats = engine.last_stats_for_writing();
     const Registry& reg = engine.registry();
@@ -179,6 +209,9 @@ struct Renderer::Impl {
       vu.sun_irradiance = glm::vec3(atmo.sun_irradiance);
       vu.sun_angular_radius = float(atmo.sun_angular_radius_rad);
 
+      const terrain::AlbedoSource* sky_albedo = nullptr;
+      if (const auto* ts = engine.try_service<terrain::TerrainService>(); ts && ts->planet() == planet)
+        sky_albedo = ts->albedo();
       int mode = !has_atmosphere ? 0
                  : options.method == AtmosphereMethod::tables           ? 1
                  : options.method == AtmosphereMethod::raymarch_fragment ? 2
@@ -203,23 +236,50 @@ struct Renderer::Impl {
       // Planet pass (back-face culled).
       {
         auto t0 = clock_type::now();
-        planet_mesh.update_sphere(p.reference_radius_m, cam_rel_planet, glm::vec3(0.3f, 0.3f, 0.3f),
-                                  options.planet_rings, options.planet_segments);
-        const gl::Program& prog = program("planet.vert", mode == 1 ? "planet_tables.frag" : "planet.frag",
-                                          "#define ATMOSPHERE_MODE " + std::to_string(mode) + "\n");
-        set_view_uniforms(prog, vu);
-        if (mode >= 2) set_raymarch_uniforms(prog, atmo);
-        if (mode == 1) bind_tables(prog);
+        std::string defines = "#define ATMOSPHERE_MODE " + std::to_string(mode) + "\n";
+        const char* fragment = mode == 1 ? "planet_tables.frag" : "planet.frag";
+        const terrain::TerrainMesh* mesh = nullptr;
+        const terrain::AlbedoSource* albedo_src = nullptr;
+        if (const auto* ts = engine.try_service<terrain::TerrainService>(); ts && ts->planet() == planet) {
+          mesh = ts->mesh();
+          albedo_src = ts->albedo();
+        }
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GREATER);
         glEnable(GL_CULL_FACE);
         glCullFace(GL_BACK);
-        planet_mesh.draw();
-        ++draw_calls;
-        stats.draw_calls += 1;
-        stats.triangles += planet_mesh.triangle_count();
+        std::string geometry;
+        if (mesh && !mesh->patches.empty() && !options.force_sphere) {
+          // The terrain system's patches (Röttger LOD, geomorphed, culled).
+          if (terrain_gpu.sync(*mesh)) stats.add("render.terrain_uploads");
+          const gl::Program& prog = program("terrain.vert", fragment, defines);
+          set_view_uniforms(prog, vu);
+          if (mode >= 2) set_raymarch_uniforms(prog, atmo);
+          if (mode == 1) bind_tables(prog);
+          bind_albedo(prog, albedo_src);
+          glUniform1i(prog.uniform("u_ocean"), mesh->ocean && !(albedo_src && albedo_src->has_image()) ? 1 : 0);
+          glUniform3f(prog.uniform("u_ocean_albedo"), 0.02f, 0.035f, 0.06f);
+          std::uint64_t calls = terrain_gpu.draw(*mesh, prog.uniform("u_origin_rel"), cam_rel_planet);
+          draw_calls += calls;
+          stats.draw_calls += calls;
+          stats.triangles += mesh->triangles();
+          geometry = mesh->sphere_mode ? "terrain system sphere (far away)" : "terrain LOD patches";
+        } else {
+          planet_mesh.update_sphere(p.reference_radius_m, cam_rel_planet, glm::vec3(0.3f, 0.3f, 0.3f),
+                                    options.planet_rings, options.planet_segments);
+          const gl::Program& prog = program("planet.vert", fragment, defines);
+          set_view_uniforms(prog, vu);
+          if (mode >= 2) set_raymarch_uniforms(prog, atmo);
+          if (mode == 1) bind_tables(prog);
+          bind_albedo(prog, options.force_sphere ? nullptr : albedo_src);
+          planet_mesh.draw();
+          ++draw_calls;
+          stats.draw_calls += 1;
+          stats.triangles += planet_mesh.triangle_count();
+          geometry = "tessellated sphere";
+        }
         stats.passes_run.push_back("planet");
-        stats.pass_reasons["planet"] = std::string("drawn: tessellated sphere, atmosphere ") +
+        stats.pass_reasons["planet"] = "drawn: " + geometry + ", atmosphere " +
                                        (mode == 0 ? "none" : mode == 1 ? "tables" : mode == 2 ? "ray-marched per fragment" : "ray-marched per vertex");
         glDisable(GL_CULL_FACE);
         finish_pass("planet", t0);
@@ -257,8 +317,14 @@ struct Renderer::Impl {
           const gl::Program& prog = mode == 2 ? program("fullscreen.vert", "sky_raymarch.frag")
                                               : program("fullscreen.vert", "sky_tables.frag");
           set_view_uniforms(prog, vu);
-          if (mode == 2) set_raymarch_uniforms(prog, atmo);
-          else bind_tables(prog);
+          if (mode == 2) {
+            set_raymarch_uniforms(prog, atmo);
+          } else {
+            bind_tables(prog);
+            glUniform1f(prog.uniform("u_ground_radius_m"), float(p.reference_radius_m));
+            glUniform3f(prog.uniform("u_ground_albedo"), 0.3f, 0.3f, 0.3f);
+            bind_albedo(prog, options.force_sphere ? nullptr : sky_albedo);
+          }
           glBindVertexArray(empty_vao.id());
           glDrawArrays(GL_TRIANGLES, 0, 3);
           stats.triangles += 1;
@@ -301,15 +367,21 @@ struct Renderer::Impl {
 
   // The active planet's tables: the override, else the atmosphere system's.
   const atmosphere::TableSet* current_tables(Entity planet) const {
-    (void)planet;
     if (tables_override) return tables_override.get();
-    return nullptr;
+    const auto* service = engine.try_service<atmosphere::AtmosphereTables>();
+    const atmosphere::PlanetTables* pt = service ? service->find(planet) : nullptr;
+    return pt && pt->table_set.transmittance ? &pt->table_set : nullptr;
   }
   void bind_tables(const gl::Program& p) const { atmosphere_gpu.bind(p); }
 
+  // The planet's current parameters (render-time fields such as the sun irradiance
+  // take effect at once; table fields once the system has rebuilt the tables).
   static atmosphere::AtmosphereParameters planet_atmosphere(const Engine& e, Entity planet) {
-    const Planet& p = e.registry().get<Planet>(planet);
-    return atmosphere::is_preset(p.preset) ? atmosphere::preset(p.preset) : atmosphere::AtmosphereParameters{};
+    if (const auto* a = e.registry().try_get<atmosphere::AtmosphereComponent>(planet)) return a->params;
+    atmosphere::AtmosphereParameters none;
+    none.rayleigh.scattering = none.mie.scattering = none.mie.extinction = glm::dvec3(0);
+    none.absorption.enabled = false;
+    return none;
   }
 
   ImageF read(GLuint texture) const {

@@ -4,9 +4,11 @@
 
 #include <glm/geometric.hpp>
 
+#include "orrery/atmosphere/atmosphere_system.h"
 #include "orrery/core/components.h"
 #include "orrery/core/error.h"
 #include "orrery/core/geo.h"
+#include "orrery/terrain/terrain_system.h"
 
 namespace orrery::scene {
 
@@ -28,9 +30,12 @@ void install_systems(Engine& engine) {
   auto& st = engine.service<SceneState>();
   if (st.systems_installed) return;
   st.systems_installed = true;
+  // Frame order (DESIGN.md): atmosphere tables, then terrain LOD for the active camera.
+  atmosphere::register_systems(engine);
+  terrain::register_systems(engine);
 }
 
-Entity create_planet(Engine& engine, const std::string& preset) {
+Entity create_planet(Engine& engine, const std::string& preset, const PlanetOptions& options) {
   double radius = reference_radius_for(preset);
   install_systems(engine);
   Registry& reg = engine.registry();
@@ -40,6 +45,10 @@ Entity create_planet(Engine& engine, const std::string& preset) {
   Entity e = reg.create();
   reg.emplace<Planet>(e, Planet{name, preset, radius});
   reg.emplace<Transform>(e, Transform{});
+  if (options.atmosphere)
+    reg.emplace<atmosphere::AtmosphereComponent>(e, atmosphere::AtmosphereComponent{atmosphere::preset(preset)});
+  if (options.terrain)
+    reg.emplace<terrain::TerrainComponent>(e, terrain::terrain_preset(preset == "earth-paper" ? "earth" : preset));
   if (!reg.alive(engine.settings().active_planet)) set_active_planet(engine, e);
   return e;
 }
@@ -136,6 +145,11 @@ Entity active_camera(const Engine& engine) {
 void set_active_camera(Engine& engine, Entity camera) {
   if (!engine.registry().has<Camera>(camera)) throw ContractError("set_active_camera: not a camera");
   engine.patch_settings([&](SceneSettings& s) { s.active_camera = camera; });
+}
+
+void set_viewport(Engine& engine, int width_px, int height_px) {
+  auto& ts = engine.service<terrain::TerrainService>();
+  if (ts.viewport_width() != width_px || ts.viewport_height() != height_px) ts.set_viewport(width_px, height_px);
 }
 
 Entity sun(Engine& engine) {

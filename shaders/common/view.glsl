@@ -1,5 +1,6 @@
 // Per-frame view uniforms shared by the sky and planet passes. Positions are planet-centred
 // (float; the camera-relative geometry itself is exact), directions are world-frame units.
+uniform mat4 u_view_projection;   // rotation-only view, reversed-Z, infinite far plane
 uniform vec3 u_camera_position;   // camera minus planet centre, metres
 uniform mat3 u_camera_to_world;   // camera basis (x right, y up, -z forward)
 uniform vec2 u_tan_half_fov;      // (tan(fov_y/2) * aspect, tan(fov_y/2))

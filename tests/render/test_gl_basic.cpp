@@ -30,13 +30,14 @@ TEST(GlBasic, ContextIs45Core) {
 // A planet straight ahead, lit from behind the camera: centre bright, corners black space.
 TEST(GlBasic, RendersLitSphereOnBlack) {
   Engine engine;
-  Entity planet = scene::create_planet(engine, "mars");
+  Entity planet = scene::create_planet(engine, "mars", {true, false});  // smooth sphere
   (void)planet;
   scene::create_camera(engine, {0, 0, 1e7, 0, -90, 40});
   scene::set_sun_direction(engine, {1, 0, 0});  // sun behind the camera
   engine.update(0);
   render::RendererOptions opt;
   opt.method = render::AtmosphereMethod::none;  // unattenuated sunlight: a closed form
+  opt.force_sphere = true;                      // smooth sphere, albedo 0.3
   render::Renderer r(engine, *context(), opt);
   r.draw(64, 48);
   ImageF hdr = r.read_hdr();
@@ -63,12 +64,13 @@ TEST(GlBasic, RendersLitSphereOnBlack) {
 TEST(GlBasic, NearAndFarViewsAreStable) {
   for (double alt : {2.0, 1e8}) {
     Engine engine;
-    scene::create_planet(engine, "earth");
+    scene::create_planet(engine, "earth", {true, false});  // smooth sphere
     scene::create_camera(engine, {0, 0, alt, 0, -90, alt > 1e7 ? 10.0 : 60.0});
     scene::set_sun_direction(engine, {1, 0, 0});
     engine.update(0);
     render::RendererOptions opt;
     opt.method = render::AtmosphereMethod::none;
+    opt.force_sphere = true;
     render::Renderer r(engine, *context(), opt);
     r.draw(32, 32);
     ImageF hdr = r.read_hdr();

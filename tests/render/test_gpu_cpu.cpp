@@ -47,6 +47,13 @@ std::shared_ptr<const atmosphere::TableSet> small_tables(atmosphere::Parameteris
       atmosphere::TableSet::build(atmosphere::preset(planet), spec));
 }
 
+// Distance to the sphere of radius r along dir from p (negative: missed or behind).
+double sphere_hit(const glm::dvec3& p, const glm::dvec3& dir, double r) {
+  double b = glm::dot(p, dir), c = glm::dot(p, p) - r * r, disc = b * b - c;
+  if (disc < 0 || -b - std::sqrt(disc) <= 0) return -1;
+  return c / (-b + std::sqrt(disc));
+}
+
 struct Comparison {
   double median_rel = 0, max_rel = 0, psnr_min = 0;
   int ground = 0, sky = 0;
@@ -62,13 +69,14 @@ double psnr(const std::vector<double>& a, const std::vector<double>& b) {
 Comparison compare(const scene::CameraPose& pose, double sun_zenith, double sun_azimuth,
                    atmosphere::Parameterisation param, atmosphere::Eq8Form eq8) {
   Engine engine;
-  scene::create_planet(engine, "earth");
+  scene::create_planet(engine, "earth", {true, false});  // smooth sphere
   Entity cam = scene::create_camera(engine, pose);
   scene::set_sun_zenith_azimuth(engine, sun_zenith, sun_azimuth);
   engine.update(0);
   auto tables = small_tables(param);
   render::RendererOptions opt;
   opt.eq8 = eq8;
+  opt.force_sphere = true;  // the smooth sphere of albedo 0.3 (the terrain is tested elsewhere)
   render::Renderer r(engine, context(), opt);
   r.set_tables_override(tables);
   const int w = 48, h = 36;
@@ -81,6 +89,7 @@ Comparison compare(const scene::CameraPose& pose, double sun_zenith, double sun_
   const Camera& cc = engine.registry().get<Camera>(cam);
   glm::dvec3 sun = engine.registry().get<Sun>(engine.settings().sun).direction;
   glm::vec3 e(tables->params.sun_irradiance);
+  const double radius = engine.registry().get<Planet>(scene::active_planet(engine)).reference_radius_m;
   glm::dvec3 fwd = tf.orientation * glm::dvec3(0, 0, -1);
   float exposure = static_cast<float>(engine.settings().exposure);
 
@@ -101,11 +110,21 @@ Comparison compare(const scene::CameraPose& pose, double sun_zenith, double sun_
       if (z > 0.0f) {
         // Ground: distance along the view axis is near / depth; along the ray, / cos.
         double along = cc.near_m / z / glm::dot(dir, fwd);
-        glm::dvec3 rel_pos = dir * along;
-        glm::dvec3 n = glm::normalize(tf.position_m + rel_pos);
-        float d = static_cast<float>(along);
-        cpu = ev.terrain_radiance(rr, mu, mu_s, nu, d, float(glm::dot(n, sun)), glm::vec3(0.3f)) * e;
+        glm::dvec3 chord = tf.position_m + dir * along;
+        // common/surface.glsl moves the chord point radially onto the sphere.
+        glm::dvec3 n = glm::normalize(chord);
+        glm::dvec3 rel_true = n * radius - tf.position_m;
+        float d = static_cast<float>(glm::length(rel_true));
+        glm::vec3 dir_t(rel_true / glm::length(rel_true));
+        float mu_t = glm::dot(up, dir_t), nu_t = glm::dot(dir_t, sun_f);
+        cpu = ev.terrain_radiance(rr, mu_t, mu_s, nu_t, d, float(glm::dot(n, sun)), glm::vec3(0.3f)) * e;
         ++out.ground;
+      } else if (double dg = sphere_hit(tf.position_m, dir, radius); dg > 0) {
+        // Not covered by the mesh but on the reference sphere: the sky pass shades the
+        // smooth ground there (sky_tables.frag).
+        glm::dvec3 n = glm::normalize(tf.position_m + dir * dg);
+        cpu = ev.terrain_radiance(rr, mu, mu_s, nu, float(dg), float(glm::dot(n, sun)), glm::vec3(0.3f)) * e;
+        ++out.sky;
       } else {
         atmosphere::AtmosphereScattering s = ev.sky_radiance(rr, mu, mu_s, nu);
         cpu = (s.rayleigh + s.mie) * e;
@@ -169,7 +188,7 @@ INSTANTIATE_TEST_SUITE_P(PaperEq8, GpuCpu,
 TEST(GpuReference, Eq8FormsAgainstTheReference) {
   const scene::CameraPose pose{-10, -70, 3000, 90, -8, 60};
   Engine engine;
-  scene::create_planet(engine, "mars");
+  scene::create_planet(engine, "mars", {true, false});  // smooth sphere
   Entity cam = scene::create_camera(engine, pose);
   scene::set_sun_zenith_azimuth(engine, 60, 120);
   engine.update(0);
@@ -179,6 +198,7 @@ TEST(GpuReference, Eq8FormsAgainstTheReference) {
   for (int form = 0; form < 2; ++form) {
     render::RendererOptions opt;
     opt.eq8 = form ? atmosphere::Eq8Form::corrected : atmosphere::Eq8Form::paper;
+    opt.force_sphere = true;
     render::Renderer r(engine, context(), opt);
     r.set_tables_override(tables);
     r.draw(w, h);
@@ -186,6 +206,7 @@ TEST(GpuReference, Eq8FormsAgainstTheReference) {
     depth = r.read_depth();
   }
   atmosphere::ReferenceIntegrator ref(tables->params);
+  const double radius = engine.registry().get<Planet>(scene::active_planet(engine)).reference_radius_m;
   const Transform& tf = engine.registry().get<Transform>(cam);
   const Camera& cc = engine.registry().get<Camera>(cam);
   glm::dvec3 sun = engine.registry().get<Sun>(engine.settings().sun).direction;
@@ -204,14 +225,23 @@ TEST(GpuReference, Eq8FormsAgainstTheReference) {
       glm::dvec3 exact;
       bool ground = z > 0.0f;
       if (ground) {
-        double d = cc.near_m / z / glm::dot(dir, fwd);
-        glm::dvec3 p = tf.position_m + dir * d;
-        double rg = glm::length(p);
-        glm::dvec3 n = p / rg;
-        auto seg = ref.evaluate(r, mu, mu_s, nu, d);
+        double along = cc.near_m / z / glm::dot(dir, fwd);
+        glm::dvec3 n = glm::normalize(tf.position_m + dir * along);
+        double rg = radius;
+        glm::dvec3 p = n * radius;  // the true sphere point (common/surface.glsl)
+        glm::dvec3 rel = p - tf.position_m;
+        double d = glm::length(rel);
+        glm::dvec3 dt = rel / d;
+        auto seg = ref.evaluate(r, glm::dot(up, dt), mu_s, glm::dot(dt, sun), d);
         glm::dvec3 t_sun = ref.transmittance_to_sun(rg, glm::dot(n, sun));
         glm::dvec3 reflected = 0.3 / geo::kPi * std::max(0.0, glm::dot(n, sun)) * t_sun * seg.transmittance;
         exact = (seg.rayleigh + seg.mie + reflected) * e;
+      } else if (double dg = sphere_hit(tf.position_m, dir, radius); dg > 0) {
+        ground = true;  // the sky pass's smooth ground (sky_tables.frag)
+        glm::dvec3 n = glm::normalize(tf.position_m + dir * dg);
+        auto seg = ref.evaluate(r, mu, mu_s, nu, dg);
+        glm::dvec3 t_sun = ref.transmittance_to_sun(radius, glm::dot(n, sun));
+        exact = (seg.rayleigh + seg.mie + 0.3 / geo::kPi * std::max(0.0, glm::dot(n, sun)) * t_sun * seg.transmittance) * e;
       } else {
         auto s = ref.evaluate(r, mu, mu_s, nu);
         exact = (s.rayleigh + s.mie) * e;

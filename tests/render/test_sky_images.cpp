@@ -2,6 +2,7 @@
 // blue zenith at noon, red-orange sunset horizon, black space, a glowing limb, no NaN/Inf.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -30,7 +31,7 @@ struct Shot {
 Shot shoot(render::AtmosphereMethod method, const std::string& planet, const scene::CameraPose& pose,
            double sun_zenith_deg, double sun_azimuth_deg, int w = 48, int h = 36) {
   Engine engine;
-  scene::create_planet(engine, planet);
+  scene::create_planet(engine, planet, {true, false});  // smooth sphere
   scene::create_camera(engine, pose);
   scene::set_sun_zenith_azimuth(engine, sun_zenith_deg, sun_azimuth_deg);
   engine.update(0);
@@ -76,7 +77,7 @@ TEST_P(SkyImages, SpaceIsBlackAndTheLimbGlows) {
   // From 2.5e7 m, a narrow view centred on the limb (sun behind the camera): the row
   // through the centre crosses from the disc over the glowing limb into black space.
   Engine engine;
-  scene::create_planet(engine, "earth");
+  scene::create_planet(engine, "earth", {true, false});  // smooth sphere
   glm::dvec3 cam(6360e3 + 2.5e7, 0, 0);
   // The ray tangent to the sphere 15 km above the ground, seen from cam.
   double a = std::asin((6360e3 + 15e3) / cam.x);
@@ -131,3 +132,37 @@ INSTANTIATE_TEST_SUITE_P(Methods, SkyImages,
                          });
 
 }  // namespace
+
+// Only what the scene calls for: a planet without an atmosphere builds no tables and
+// draws no sky pass; the stats say so and why; the backend's own count agrees.
+TEST(SceneNeeds, NoAtmosphereNoSkyNoTables) {
+  Engine engine;
+  scene::create_planet(engine, "mars", {false, false});
+  scene::create_camera(engine, {0, 0, 100, 0, 10, 60});
+  const FrameStats& s = engine.update(0);
+  EXPECT_TRUE(s.tables_recomputed.empty());
+  render::Renderer r(engine, context());
+  r.draw(16, 16);
+  const FrameStats& st = engine.last_stats();
+  EXPECT_EQ(std::count(st.passes_run.begin(), st.passes_run.end(), "sky"), 0);
+  EXPECT_NE(st.pass_reasons.at("sky").find("no atmosphere"), std::string::npos);
+  EXPECT_EQ(r.backend_draw_calls(), 2u) << "planet + tone map only";
+}
+
+TEST(SceneNeeds, AtmosphereBuildsTablesOnceAndDrawsSky) {
+  Engine engine;
+  scene::create_planet(engine, "earth", {true, false});
+  scene::create_camera(engine, {0, 0, 100, 0, 10, 60});
+  const FrameStats& s1 = engine.update(0);
+  EXPECT_TRUE(s1.recomputed("earth/scattering"));
+  render::Renderer r(engine, context());
+  r.draw(16, 16);
+  EXPECT_EQ(std::count(engine.last_stats().passes_run.begin(), engine.last_stats().passes_run.end(), "sky"), 1);
+  EXPECT_EQ(engine.last_stats().counter("render.table_uploads"), 4);
+  // Moving the camera recomputes no table and uploads nothing.
+  scene::set_camera_pose(engine, scene::active_camera(engine), {0, 0, 200, 0, 10, 60});
+  const FrameStats& s2 = engine.update(0);
+  EXPECT_TRUE(s2.tables_recomputed.empty());
+  r.draw(16, 16);
+  EXPECT_EQ(engine.last_stats().counter("render.table_uploads"), 0);
+}

@@ -17,7 +17,11 @@ void install_systems(Engine& engine);
 // Creates a planet from a preset: "earth", "earth-paper", "mars". Its name is the preset
 // name, or "<preset>#N" for the N-th planet of that preset. The first planet becomes the
 // active one. Throws orrery::Error for an unknown preset (naming the valid ones).
-Entity create_planet(Engine& engine, const std::string& preset);
+struct PlanetOptions {
+  bool atmosphere = true;  // false: no AtmosphereComponent, so no tables and no sky pass
+  bool terrain = true;     // false: no TerrainComponent, a smooth sphere (no DEM loaded)
+};
+Entity create_planet(Engine& engine, const std::string& preset, const PlanetOptions& options = {});
 Entity active_planet(const Engine& engine);  // null_entity if none
 void set_active_planet(Engine& engine, Entity planet);
 
@@ -33,6 +37,10 @@ void set_camera_pose(Engine& engine, Entity camera, const CameraPose& pose);
 CameraPose camera_pose(const Engine& engine, Entity camera);
 Entity active_camera(const Engine& engine);
 void set_active_camera(Engine& engine, Entity camera);
+
+// The viewport the terrain's screen-space error is measured for (pixels). Call before
+// engine.update(); the renderer also sets it from each draw for the frames that follow.
+void set_viewport(Engine& engine, int width_px, int height_px);
 
 // The sun: one entity; direction towards the sun in the planet-centred frame.
 Entity sun(Engine& engine);  // created on first use, default direction +X
