@@ -304,8 +304,14 @@ double HeightField::noise(int octave, double u, double v) const {
     if (i < 0) i += period;
     std::uint32_t h = hash3(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
                             static_cast<std::uint32_t>(octave) * 131u + detail_.seed);
-    double a = (h >> 8) * (2.0 * kPi / 16777216.0);
-    return std::cos(a) * dx + std::sin(a) * dy;
+    // 16 unit gradients, no trigonometry per call.
+    static const double g[16][2] = {
+        {1, 0}, {0.92388, 0.38268}, {0.70711, 0.70711}, {0.38268, 0.92388}, {0, 1},
+        {-0.38268, 0.92388}, {-0.70711, 0.70711}, {-0.92388, 0.38268}, {-1, 0},
+        {-0.92388, -0.38268}, {-0.70711, -0.70711}, {-0.38268, -0.92388}, {0, -1},
+        {0.38268, -0.92388}, {0.70711, -0.70711}, {0.92388, -0.38268}};
+    const double* gv = g[h >> 28];
+    return gv[0] * dx + gv[1] * dy;
   };
   double n00 = grad(iu, iv, tu, tv), n10 = grad(iu + 1, iv, tu - 1, tv);
   double n01 = grad(iu, iv + 1, tu, tv - 1), n11 = grad(iu + 1, iv + 1, tu - 1, tv - 1);

@@ -244,6 +244,22 @@ struct TerrainLod::Impl {
     NodeData nd = t.nodes[Tile::offset(t.a - 1) + li];
     float e5 = t.leaf_own5[li];
     NodeData out = nd;
+    // Height bounds: the grid (bilinear) at the node, plus the leaf's relief scaled to the
+    // node's size (twice, for the bicubic's overshoot), plus the detail still to come.
+    {
+      const int L = self.levels_, n = (1 << t.a) + 1;
+      double sc = std::ldexp(1.0, -(L - t.a));  // lattice units -> grid cells
+      std::int64_t s = std::int64_t(1) << (L - k);
+      double gx = (static_cast<double>(ix * s) + 0.5 * s) * sc, gy = (static_cast<double>(iy * s) + 0.5 * s) * sc;
+      int x0 = std::min(static_cast<int>(gx), n - 2), y0 = std::min(static_cast<int>(gy), n - 2);
+      double fx = gx - x0, fy = gy - y0;
+      const HeightField& hf = *self.height_;
+      auto H = [&](int i, int j) { return hf.display_m(t.h[static_cast<std::size_t>(j) * n + i]); };
+      double hm = (1 - fy) * ((1 - fx) * H(x0, y0) + fx * H(x0 + 1, y0)) + fy * ((1 - fx) * H(x0, y0 + 1) + fx * H(x0 + 1, y0 + 1));
+      double half = 2.0 * (nd.hmax - nd.hmin) * std::ldexp(1.0, -sh) + hf.detail_bound_m(k);
+      out.hmin = static_cast<float>(std::max<double>(hm - half, nd.hmin));
+      out.hmax = static_cast<float>(std::min<double>(hm + half, nd.hmax));
+    }
     out.own = static_cast<float>(vown(t, k + 1, e5, nd.hmax));
     out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 2, e5, nd.hmax)));
     return out;
@@ -266,7 +282,9 @@ struct TerrainLod::Impl {
     g.centre = u * (R + hmid);
     double theta = 0.505 * std::sqrt(4 * half * half + dlon * dlon * std::cos(lat_eq) * std::cos(lat_eq));
     g.radius = (R + nd.hmax) * theta + 0.5 * (nd.hmax - nd.hmin) + 1e-3;
-    g.d = R * 2 * half;
+    // Edge length: the square root of the node's area, so the thin wedges that meet at a
+    // pole count as the small blocks they are instead of refining 24 x 2^k of them.
+    g.d = R * std::sqrt(2 * half * std::min(2 * half, dlon * std::max(clat, 1e-6)));
     g.l = std::max(glm::length(eye - g.centre) - g.radius, 1e-3);
     return g;
   }
@@ -489,7 +507,8 @@ struct TerrainLod::Impl {
     NodeData nd = node_data(tile, k, ix, iy);
     NodeGeom g = geom(tile, k, ix, iy, nd);
     bool opened = false;
-    if (!in_patch && (!en.split || g.radius <= std::max(self.lod_.patch_min_radius_m, 0.5 * glm::length(eye - g.centre)))) {
+    // Float precision: |position| <= 50 l keeps rounding below ~0.01 px (see terrain_mesh.h).
+    if (!in_patch && (!en.split || g.radius <= std::max(self.lod_.patch_min_radius_m, 50.0 * g.l))) {
       begin_patch(tile, k, g.centre);
       opened = true;
     }
@@ -557,6 +576,7 @@ struct TerrainLod::Impl {
         out->indices.insert(out->indices.end(), {ic, idx[i], idx[j]});
       }
       ++self.stats_.leaves;
+      ++self.stats_.leaves_per_level[k];
       leaves.insert(node_key(tile, k, ix, iy));
       // Measured error: unresolved detail plus what the morph still holds back.
       double err = P * nd.own / g.l;

@@ -66,6 +66,7 @@ struct LodStats {
   double max_pixel_error = 0.0;     // measured: max over leaves of P * eps / l_min
   double select_ms = 0.0, mesh_ms = 0.0;  // LOD selection + culling; mesh extraction
   bool sphere_mode = false;
+  std::int64_t leaves_per_level[24] = {};
 };
 
 class TerrainLod {

@@ -1,0 +1,104 @@
+#include "orrery/terrain/terrain_system.h"
+
+#include <cmath>
+
+#include "orrery/core/components.h"
+#include "orrery/core/error.h"
+
+namespace orrery::terrain {
+
+TerrainComponent terrain_preset(const std::string& planet) {
+  TerrainComponent c;
+  c.sources.planet = planet;
+  c.layout.grid_log2 = planet == "mars" ? 6 : 8;
+  return c;
+}
+
+void TerrainService::set_viewport(int w, int h) {
+  if (w < 1 || h < 1)
+    throw Error("terrain viewport " + std::to_string(w) + "x" + std::to_string(h) + " must be positive");
+  if (w != width_ || h != height_) viewport_dirty_ = true;
+  width_ = w;
+  height_ = h;
+}
+
+void TerrainService::run(Engine& engine, FrameStats& stats) {
+  Registry& reg = engine.registry();
+  const SceneSettings& ss = engine.settings();
+  const TerrainComponent* tc = reg.try_get<TerrainComponent>(ss.active_planet);
+  const Transform* ct = reg.try_get<Transform>(ss.active_camera);
+  const Camera* cc = reg.try_get<Camera>(ss.active_camera);
+  if (!tc || !ct || !cc) return;
+  TerrainComponent want = *tc;
+  if (want.lod.pixel_error < 0) want.lod.pixel_error = ss.terrain_pixel_error;
+  bool rebuild = !lod_ || planet_ != ss.active_planet || !(want.sources == built_for_.sources) ||
+                 !(want.layout == built_for_.layout);
+  if (rebuild) {
+    terrain_ = load_planet_terrain(want.sources, {want.layout.tiles_x, want.layout.tiles_y}, engine.data_path());
+    if (const Planet* p = reg.try_get<Planet>(ss.active_planet))
+      if (p->reference_radius_m > 0 && std::abs(p->reference_radius_m - terrain_.radius_m) > 1.0)
+        engine.logger().warning("terrain: planet radius " + std::to_string(p->reference_radius_m) +
+                                " m differs from the terrain's " + std::to_string(terrain_.radius_m) + " m");
+    lod_ = std::make_unique<TerrainLod>(terrain_.height, terrain_.albedo, want.layout, want.lod);
+    elevation_source_ = terrain_.elevation_source;
+    albedo_source_ = terrain_.albedo_source;
+    engine.logger().info("terrain: elevation " + elevation_source_ + "; albedo " + albedo_source_);
+    stats.add("terrain.rebuilt");
+  } else if (!(want.lod == built_for_.lod)) {
+    lod_->set_settings(want.lod);
+  }
+  built_for_ = want;
+  planet_ = ss.active_planet;
+  // Camera into the planet frame (planet Transform, if any).
+  LodCamera cam;
+  cam.position_m = ct->position_m;
+  cam.orientation = ct->orientation;
+  if (const Transform* pt = reg.try_get<Transform>(ss.active_planet)) {
+    glm::dquat inv = glm::inverse(pt->orientation);
+    cam.position_m = inv * (ct->position_m - pt->position_m);
+    cam.orientation = inv * ct->orientation;
+  }
+  cam.fov_y_deg = cc->fov_y_deg;
+  cam.viewport_width_px = width_;
+  cam.viewport_height_px = height_;
+  stats_ = lod_->update(cam, mesh_);
+  has_mesh_ = true;
+  viewport_dirty_ = false;
+  stats.add("terrain.nodes_refined", stats_.nodes_refined);
+  stats.add("terrain.tiles_culled", stats_.tiles_culled);
+  stats.add("terrain.nodes_frustum_culled", stats_.nodes_frustum_culled);
+  stats.add("terrain.patches", stats_.patches);
+  stats.add("terrain.max_error_px_x1000", static_cast<std::int64_t>(std::lround(stats_.max_pixel_error * 1000)));
+  stats.triangles += static_cast<std::uint64_t>(stats_.triangles);
+  stats.times_ms["terrain.select"] += stats_.select_ms;
+  stats.times_ms["terrain.mesh"] += stats_.mesh_ms;
+}
+
+void register_systems(Engine& engine) {
+  if (engine.schedule().contains("terrain")) return;
+  engine.service<TerrainService>();
+  engine.schedule().add(
+      "terrain",
+      [](const SystemContext& ctx) -> std::string {
+        const Engine& e = ctx.engine;
+        const Registry& reg = e.registry();
+        const SceneSettings& ss = e.settings();
+        if (!reg.alive(ss.active_planet)) return "no active planet";
+        if (!reg.has<TerrainComponent>(ss.active_planet)) return "active planet has no TerrainComponent";
+        if (!reg.has<Transform>(ss.active_camera) || !reg.has<Camera>(ss.active_camera))
+          return "no active camera with Transform and Camera";
+        auto* svc = const_cast<Engine&>(e).try_service<TerrainService>();
+        if (ctx.last_run == 0 || !svc || svc->viewport_changed_since_run() || svc->planet() != ss.active_planet)
+          return "";
+        Tick t = ctx.last_run;
+        if (reg.changed_since<Transform>(ss.active_camera, t) || reg.changed_since<Camera>(ss.active_camera, t) ||
+            reg.changed_since<TerrainComponent>(ss.active_planet, t) ||
+            reg.changed_since<Transform>(ss.active_planet, t) ||
+            reg.changed_since<SceneSettings>(e.settings_entity(), t))
+          return "";
+        return "camera and terrain unchanged";
+      },
+      [](SystemContext& ctx) { ctx.engine.service<TerrainService>().run(ctx.engine, ctx.stats); });
+}
+
+}  // namespace orrery::terrain
