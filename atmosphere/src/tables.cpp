@@ -421,26 +421,36 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
     }
 
     const double sin_v = safe_sqrt(1.0 - mu * mu);
-    const double x_scale = tw - 1;
+    const float x_scale = float(tw - 1);
+    const int x_last = tw - 2;
+    // mu_s at node q = mu_s * (r / r_q) + nu * (t_q / r_q).
+    std::vector<float> ca(n), cb(n), horizon(n);
+    for (int q = 0; q < n; ++q) {
+      ca[q] = float(r * nodes[q].inv_r);
+      cb[q] = float(nodes[q].t * nodes[q].inv_r);
+      horizon[q] = float(nodes[q].mu_horizon);
+    }
     for (int j = 0; j < s.size_s; ++j) {
       const double mu_s = mu_s_of[j];
       // The sun in the view's vertical plane, on the view's side (flaw A).
       const double nu = mu * mu_s + sin_v * safe_sqrt(1.0 - mu_s * mu_s);
+      const float mu_s_f = float(mu_s), nu_f = float(nu);
       float sum_r[3] = {0.0f, 0.0f, 0.0f}, sum_m[3] = {0.0f, 0.0f, 0.0f};
-      for (const Node& nd : nodes) {
-        double mu_s_q = (r * mu_s + nd.t * nu) * nd.inv_r;
-        if (mu_s_q < nd.mu_horizon) continue;  // the planet's shadow
-        mu_s_q = std::min(mu_s_q, 1.0);
-        double u;
+      for (int q = 0; q < n; ++q) {
+        const Node& nd = nodes[q];
+        float mu_s_q = mu_s_f * ca[q] + nu_f * cb[q];
+        if (mu_s_q < horizon[q]) continue;  // the planet's shadow
+        mu_s_q = std::min(mu_s_q, 1.0f);
+        float u;
         if (paper) {
-          u = 0.5 * (mu_s_q + 1.0);
+          u = 0.5f * (mu_s_q + 1.0f);
         } else {
           double d = -nd.r * mu_s_q + std::sqrt(std::max(0.0, nd.r * nd.r * mu_s_q * mu_s_q + nd.room));
-          u = std::clamp((d - nd.d_min) * nd.inv_range, 0.0, 1.0);
+          u = std::clamp(float((d - nd.d_min) * nd.inv_range), 0.0f, 1.0f);
         }
-        double x = u * x_scale;
-        int xi = std::min(int(x), tw - 2);
-        float fx = float(x - xi);
+        float x = u * x_scale;
+        int xi = std::min(int(x), x_last);
+        float fx = x - float(xi);
         const float* a0 = nd.row0 + 4 * xi;
         const float* a1 = nd.row1 + 4 * xi;
         for (int c = 0; c < 3; ++c) {

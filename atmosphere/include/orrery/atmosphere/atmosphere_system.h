@@ -1,0 +1,64 @@
+#pragma once
+// The ECS side: AtmosphereComponent on a planet entity, the per-planet table service,
+// and the "atmosphere" system that recomputes only the tables whose content key changed
+// (DESIGN.md: Mie g -> the phase table only; Rayleigh/Mie coefficients -> that planet's
+// transmittance and scattering; sun direction, irradiance, exposure -> nothing).
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+#include "orrery/atmosphere/parameters.h"
+#include "orrery/atmosphere/tables.h"
+#include "orrery/core/engine.h"
+
+namespace orrery::atmosphere {
+
+// The parameters of a planet's atmosphere (on the entity that carries core's Planet).
+// Zero coefficients (params.empty()) = no atmosphere: no tables are built.
+struct AtmosphereComponent {
+  AtmosphereParameters params;
+};
+
+// One planet's tables. Generations count rebuilds, so tests can check that skipped work
+// really did not happen; keys are the content keys (tables.h).
+struct PlanetTables {
+  std::string planet_name;
+  std::shared_ptr<const TransmittanceTable> transmittance;
+  std::shared_ptr<const ScatteringTable> scattering;
+  std::shared_ptr<const PhaseTable> phase;
+  std::uint64_t transmittance_generation = 0, scattering_generation = 0, phase_generation = 0;
+  TableSet table_set;  // the same tables with params and spec, for Evaluator / upload
+};
+
+// Engine service (engine.service<AtmosphereTables>()): per-planet table sets.
+class AtmosphereTables {
+ public:
+  // Host settings (before the first update): disk cache, threads, precompute quality.
+  std::optional<std::filesystem::path> cache_dir;
+  unsigned threads = 0;  // 0 = all cores
+  int samples = 64;      // per view ray
+  int transmittance_mu = 256, transmittance_h = 64, phase_size = 512;
+  ProgressFn progress;
+
+  const PlanetTables* find(Entity planet) const;
+  std::size_t planet_count() const { return planets_.size(); }
+  // The spec the system derives from SceneSettings and the settings above.
+  TableSpec spec_for(const SceneSettings& settings) const;
+
+  // Used by the system.
+  void update(Engine& engine, FrameStats& stats);
+  bool spec_changed(const SceneSettings& settings) const;
+
+ private:
+  std::unordered_map<Entity, PlanetTables> planets_;
+  std::optional<TableSpec> last_spec_;
+};
+
+// Adds the "atmosphere" system to engine.schedule() (skipped, with a reason, when no
+// AtmosphereComponent and no table setting changed).
+void register_systems(Engine& engine);
+
+}  // namespace orrery::atmosphere
