@@ -447,13 +447,15 @@ struct TerrainLod::Impl {
     return r;
   }
 
-  // Vertex at (gi, gj) blended from the coarser surface (mid of a and b) by m.
-  VertexRef morphed(std::int64_t gi, std::int64_t gj, const VertexRef& a, const VertexRef& b, double m) {
+  // Vertex at (gi, gj) blended from the coarser surface (mid of a and b, or the centroid
+  // of a, b, c when c is given) by m.
+  VertexRef morphed(std::int64_t gi, std::int64_t gj, const VertexRef& a, const VertexRef& b, double m,
+                    const VertexRef* c = nullptr) {
     VertexRef v = vref(gi, gj);
     if (v.key == a.key) return a;  // collapsed pole edge
-    glm::dvec3 coarse = 0.5 * (a.pos + b.pos);
+    glm::dvec3 coarse = c ? (a.pos + b.pos + c->pos) / 3.0 : 0.5 * (a.pos + b.pos);
     v.pos = coarse + m * (v.pos - coarse);
-    glm::vec3 cn = 0.5f * (a.normal + b.normal);
+    glm::vec3 cn = c ? (a.normal + b.normal + c->normal) / 3.0f : 0.5f * (a.normal + b.normal);
     glm::vec3 nn = cn + static_cast<float>(m) * (v.normal - cn);
     float len = glm::length(nn);
     v.normal = len > 1e-12f ? nn / len : v.normal;
@@ -475,6 +477,7 @@ struct TerrainLod::Impl {
     tv.elevation_m = v.elevation;
     tv.morph = v.morph;
     out->vertices.push_back(tv);
+    out->vertex_ids.push_back(v.key);
     return idx;
   }
 
@@ -516,8 +519,16 @@ struct TerrainLod::Impl {
     int pc;  // corner index that is the parent's centre
     bool west = !(ix & 1), north = !(iy & 1);
     pc = north ? (west ? 2 : 3) : (west ? 1 : 0);
-    VertexRef C = morphed(gi0 + hs, gj0 + hs, corner[pc], corner[(pc + 2) & 3],
-                          k == 0 ? 1.0 : morph_of(f_parent));
+    // At a pole the node is a triangle (two corners are the pole) and the diagonal would
+    // leave a zero-area fan triangle while morphing: start from the centroid instead.
+    const bool north_pole = t.ty == 0 && iy == 0, south_pole = t.ty == self.layout_.tiles_y - 1 &&
+                                                                iy == (std::int64_t(1) << k) - 1;
+    VertexRef C;
+    if (north_pole || south_pole)
+      C = morphed(gi0 + hs, gj0 + hs, corner[north_pole ? 2 : 0], corner[north_pole ? 3 : 1],
+                  k == 0 ? 1.0 : morph_of(f_parent), &corner[north_pole ? 0 : 2]);
+    else
+      C = morphed(gi0 + hs, gj0 + hs, corner[pc], corner[(pc + 2) & 3], k == 0 ? 1.0 : morph_of(f_parent));
     // Edge midpoints: present if this node or the neighbour splits; morph by the smaller f.
     VertexRef M[4];
     bool has[4] = {false, false, false, false};

@@ -47,6 +47,9 @@ struct TerrainMesh {
   std::vector<TerrainVertex> vertices;
   std::vector<std::uint32_t> indices;
   std::vector<TerrainPatch> patches;
+  // Per vertex: its lattice identity (equal ids are the same point, shared between
+  // patches and tiles); for tests and tools, the renderer can ignore it.
+  std::vector<std::uint64_t> vertex_ids;
   std::uint64_t revision = 0;      // bumped whenever the content changes
   bool sphere_mode = false;        // far away: tessellated sphere, refinement off
   bool ocean = false;              // Earth: elevation < 0 is drawn as water at sea level
@@ -54,6 +57,7 @@ struct TerrainMesh {
   std::uint64_t triangles() const { return indices.size() / 3; }
   void clear() {
     vertices.clear();
+    vertex_ids.clear();
     indices.clear();
     patches.clear();
   }

@@ -1,0 +1,232 @@
+#include "orrery/terrain/terrain_lod.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include <glm/geometric.hpp>
+
+#include "orrery/core/data_path.h"
+#include "orrery/core/geo.h"
+#include "orrery/terrain/planet_terrain.h"
+
+using namespace orrery;
+using namespace orrery::terrain;
+
+namespace {
+// Real Earth data (ETOPO5), 129^2 per tile to keep the test quick.
+struct Earth {
+  PlanetTerrain pt;
+  TileLayout layout;
+  Earth() {
+    DataPath dp;
+    TerrainSources s;
+    s.require_data = true;  // a missing data file fails the test
+    pt = load_planet_terrain(s, {}, dp);
+    layout.grid_log2 = 7;
+  }
+  LodCamera camera(double lat, double lon, double alt_above_ground, double heading, double pitch) const {
+    double g = pt.height->display_m(pt.height->height_m(lat, lon, 40));
+    glm::dvec3 pos = geo::position_from_lat_lon_alt(geo::deg_to_rad(lat), geo::deg_to_rad(lon), g + alt_above_ground, pt.radius_m);
+    glm::dvec3 fwd = geo::direction_from_heading_pitch(pos, geo::deg_to_rad(heading), geo::deg_to_rad(pitch));
+    LodCamera c;
+    c.position_m = pos;
+    c.orientation = geo::look_rotation(fwd, glm::normalize(pos));
+    return c;
+  }
+};
+Earth& earth() {
+  static Earth e;
+  return e;
+}
+glm::dvec3 world(const TerrainMesh& m, const TerrainPatch& p, std::uint32_t local) {
+  return p.origin_m + glm::dvec3(m.vertices[p.first_vertex + local].position);
+}
+}  // namespace
+
+TEST(TerrainLod, NoCracksOnRealEarthData) {
+  Earth& e = earth();
+  LodSettings lod;
+  lod.frustum_culling = false;  // a closed surface: every edge must have two triangles
+  lod.horizon_culling = false;
+  lod.min_node_size_m = 200;    // keep the closed surface small enough for a test
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, lod);
+  for (auto cam : {e.camera(46.55, 7.98, 500, 150, -10), e.camera(0, 0, 2e6, 0, -90)}) {
+    TerrainMesh m;
+    tree.update(cam, m);
+    ASSERT_FALSE(m.sphere_mode);
+    ASSERT_GT(m.triangles(), 1000u);
+    // Shared vertices are equal after morphing, across patches and tiles.
+    std::map<std::uint64_t, glm::dvec3> pos;
+    std::map<std::pair<std::uint64_t, std::uint64_t>, int> edges;
+    double worst = 0;
+    for (const auto& p : m.patches) {
+      for (std::uint32_t v = 0; v < p.vertex_count; ++v) {
+        std::uint64_t id = m.vertex_ids[p.first_vertex + v];
+        glm::dvec3 w = world(m, p, v);
+        auto [it, fresh] = pos.emplace(id, w);
+        if (!fresh) worst = std::max(worst, glm::length(it->second - w) / std::max(1.0, glm::length(w - p.origin_m)));
+      }
+      for (std::uint32_t t = 0; t < p.index_count; t += 3) {
+        std::uint64_t ids[3];
+        for (int c = 0; c < 3; ++c) ids[c] = m.vertex_ids[p.first_vertex + m.indices[p.first_index + t + c]];
+        for (int c = 0; c < 3; ++c) {
+          auto a = ids[c], b = ids[(c + 1) % 3];
+          ++edges[{std::min(a, b), std::max(a, b)}];
+        }
+      }
+    }
+    EXPECT_LT(worst, 1e-6) << "same vertex differs between patches (relative to patch extent)";
+    int open = 0;
+    for (const auto& [k, n] : edges) open += n != 2;
+    EXPECT_EQ(open, 0) << "edges not shared by exactly two triangles (T-junctions = cracks)";
+  }
+}
+
+TEST(TerrainLod, TriangleCountFallsWithDistance) {
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  // (a) The whole planet from further and further away.
+  std::vector<std::uint64_t> tri;
+  for (double alt : {1e6, 3e6, 1e7, 3e7, 1e8, 3e8}) {
+    LodCamera cam;
+    cam.position_m = geo::position_from_lat_lon_alt(geo::deg_to_rad(46.55), geo::deg_to_rad(7.98), alt, e.pt.radius_m);
+    cam.orientation = geo::look_rotation(-cam.position_m, glm::dvec3(0, 0, 1));
+    TerrainMesh m;
+    tree.update(cam, m);
+    tri.push_back(m.triangles());
+  }
+  // Far away the sphere's tessellation is fixed; only the visible cap still grows a little.
+  for (std::size_t i = 1; i < tri.size(); ++i) EXPECT_LE(tri[i], tri[i - 1] * 115 / 100) << "altitude step " << i;
+  EXPECT_GT(tri.front() * 2, 3 * tri.back());
+  // (b) A fixed 20 km region of the Alps seen from 2, 8, 32, 128 km along one direction.
+  const glm::dvec3 target = geo::position_from_lat_lon_alt(geo::deg_to_rad(46.55), geo::deg_to_rad(7.98), 2500, e.pt.radius_m);
+  const glm::dvec3 back = glm::normalize(glm::normalize(target) + geo::direction_from_heading_pitch(target, 0.5, 0.0));
+  std::vector<std::uint64_t> region;
+  for (double dist : {2e3, 8e3, 32e3, 128e3}) {
+    LodCamera cam;
+    cam.position_m = target + back * dist;
+    cam.orientation = geo::look_rotation(-back, glm::normalize(target));
+    TerrainMesh m;
+    tree.update(cam, m);
+    std::uint64_t n = 0;
+    for (const auto& p : m.patches)
+      for (std::uint32_t t = 0; t < p.index_count; t += 3) {
+        glm::dvec3 c = world(m, p, m.indices[p.first_index + t]);
+        if (glm::length(c - target) < 10e3) ++n;
+      }
+    region.push_back(n);
+  }
+  for (std::size_t i = 1; i < region.size(); ++i) EXPECT_LT(region[i], region[i - 1]) << "distance step " << i;
+}
+
+TEST(TerrainLod, PoleTilesAreValid) {
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  for (double lat : {89.7, -89.7}) {
+    TerrainMesh m;
+    const LodStats& st = tree.update(e.camera(lat, 30, 20e3, 0, -60), m);
+    ASSERT_GT(st.triangles, 0);
+    std::map<std::uint64_t, glm::dvec3> pole;
+    for (const auto& p : m.patches)
+      for (std::uint32_t t = 0; t < p.index_count; t += 3) {
+        glm::dvec3 w[3];
+        for (int c = 0; c < 3; ++c) {
+          std::uint32_t li = m.indices[p.first_index + t + c];
+          ASSERT_LT(li, p.vertex_count);
+          w[c] = world(m, p, li);
+          const TerrainVertex& v = m.vertices[p.first_vertex + li];
+          ASSERT_TRUE(std::isfinite(v.position.x + v.position.y + v.position.z));
+          ASSERT_NEAR(glm::length(v.normal), 1.0f, 1e-3f);
+        }
+        glm::dvec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
+        ASSERT_GT(glm::length(n), 0.0) << "degenerate triangle";
+        ASSERT_GT(glm::dot(n, w[0]), 0.0) << "triangle faces inwards";
+      }
+    // The pole is one vertex: every instance has the same position.
+    std::uint64_t pole_id = lat > 0 ? 0 : 0;
+    (void)pole_id;
+    for (const auto& p : m.patches)
+      for (std::uint32_t v = 0; v < p.vertex_count; ++v) {
+        glm::dvec3 w = world(m, p, v);
+        double r = glm::length(w);
+        if (std::abs(std::abs(w.z / r) - 1.0) < 1e-12) pole[m.vertex_ids[p.first_vertex + v]] = w;
+      }
+    EXPECT_LE(pole.size(), 1u);
+  }
+}
+
+TEST(TerrainLod, JitterBoundTwoMetresAboveGround) {
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  for (double dx : {0.0, 0.001, 0.0173}) {
+    LodCamera cam = e.camera(46.55 + dx * 1e-5, 7.98, 2.0, 30, -20);
+    TerrainMesh m;
+    tree.update(cam, m);
+    const double P = cam.viewport_height_px / (2 * std::tan(geo::deg_to_rad(cam.fov_y_deg) / 2));
+    double worst_px = 0;
+    int near = 0;
+    for (const auto& p : m.patches) {
+      glm::vec3 o = glm::vec3(p.origin_m - cam.position_m);  // what the renderer uploads
+      for (std::uint32_t v = 0; v < p.vertex_count; ++v) {
+        const glm::vec3& rel = m.vertices[p.first_vertex + v].position;
+        glm::dvec3 exact = p.origin_m + glm::dvec3(rel) - cam.position_m;
+        double dist = glm::length(exact);
+        if (dist > 1000) continue;
+        ++near;
+        glm::vec3 gpu = o + rel;  // float arithmetic, as in the vertex shader
+        worst_px = std::max(worst_px, glm::length(glm::dvec3(gpu) - exact) * P / dist);
+      }
+    }
+    EXPECT_GT(near, 10);
+    EXPECT_LT(worst_px, 0.05) << "float jitter in pixels";
+  }
+}
+
+TEST(TerrainLod, CullingKeepsEverythingVisible) {
+  // CPU half of the magenta test: every surface point inside the frustum and above the
+  // horizon lies in a kept tile and under an emitted leaf.
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  std::mt19937 rng(5);
+  for (auto cam : {e.camera(46.55, 7.98, 3000, 150, -5), e.camera(30, 80, 400e3, 0, -20), e.camera(0, 0, 8e6, 0, -90)}) {
+    TerrainMesh m;
+    tree.update(cam, m);
+    double ty = std::tan(geo::deg_to_rad(cam.fov_y_deg) / 2), tx = ty * cam.viewport_width_px / cam.viewport_height_px;
+    glm::dvec3 right = cam.orientation * glm::dvec3(1, 0, 0), up = cam.orientation * glm::dvec3(0, 1, 0),
+               fwd = cam.orientation * glm::dvec3(0, 0, -1);
+    const double R = e.pt.radius_m;
+    int checked = 0;
+    std::uniform_real_distribution<double> ux(-0.98, 0.98);
+    for (int s = 0; s < 4000; ++s) {
+      // A ray through the screen; its first hit with the sea-level sphere is visible.
+      glm::dvec3 dir = glm::normalize(fwd + ux(rng) * tx * right + ux(rng) * ty * up);
+      double b = glm::dot(cam.position_m, dir), c = glm::dot(cam.position_m, cam.position_m) - R * R;
+      double disc = b * b - c;
+      if (disc <= 0) continue;
+      double t = -b - std::sqrt(disc);
+      if (t <= 0) continue;
+      glm::dvec3 q = cam.position_m + t * dir;
+      double lat = geo::rad_to_deg(std::asin(q.z / R)), lon = geo::rad_to_deg(std::atan2(q.y, q.x));
+      ++checked;
+      EXPECT_GE(tree.leaf_level_at(lat, lon), 0) << "visible point " << lat << ", " << lon << " was culled";
+    }
+    EXPECT_GT(checked, 100);
+  }
+}
+
+TEST(TerrainLod, FarAwayIsASphereAndErrorIsReported) {
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  TerrainMesh m;
+  const LodStats& far = tree.update(e.camera(10, 10, 4e8, 0, -90), m);
+  EXPECT_TRUE(far.sphere_mode);
+  EXPECT_GT(far.triangles, 0);
+  const LodStats& near = tree.update(e.camera(46.55, 7.98, 2000, 150, -10), m);
+  EXPECT_FALSE(near.sphere_mode);
+  EXPECT_GT(near.max_pixel_error, 0.0);
+  EXPECT_LT(near.max_pixel_error, 5.0);
+  EXPECT_GT(near.tiles_culled, 0);
+}

@@ -1,0 +1,49 @@
+#include "orrery/terrain/terrain_system.h"
+
+#include <gtest/gtest.h>
+
+#include "orrery/core/components.h"
+#include "orrery/core/engine.h"
+#include "orrery/core/geo.h"
+
+using namespace orrery;
+using namespace orrery::terrain;
+
+TEST(TerrainSystem, RunsOnlyWhenCameraOrTerrainChanged) {
+  Engine engine;
+  register_systems(engine);
+  Registry& reg = engine.registry();
+  Entity planet = reg.create();
+  reg.emplace(planet, Planet{"mars", "mars", 3396e3});
+  TerrainComponent tc = terrain_preset("mars");
+  tc.layout.grid_log2 = 5;
+  reg.emplace(planet, tc);
+  Entity cam = reg.create();
+  glm::dvec3 pos = geo::position_from_lat_lon_alt(0.3, -2.3, 50e3, 3396e3);
+  reg.emplace(cam, Transform{pos, geo::look_rotation(-pos, glm::dvec3(0, 0, 1))});
+  reg.emplace(cam, Camera{});
+  const FrameStats& s0 = engine.update(0.016);
+  EXPECT_TRUE(s0.skipped("terrain"));  // no active camera yet
+  engine.patch_settings([&](SceneSettings& s) {
+    s.active_camera = cam;
+    s.active_planet = planet;
+  });
+  const FrameStats& s1 = engine.update(0.016);
+  ASSERT_TRUE(s1.ran("terrain"));
+  EXPECT_GT(s1.counter("terrain.nodes_refined"), 0);
+  EXPECT_GT(s1.counter("terrain.tiles_culled"), 0);
+  EXPECT_GT(s1.triangles, 0u);
+  auto& svc = engine.service<TerrainService>();
+  ASSERT_NE(svc.mesh(), nullptr);
+  EXPECT_NE(svc.elevation_source().find("MOLA"), std::string::npos) << svc.elevation_source();
+  std::uint64_t rev = svc.mesh()->revision;
+  const FrameStats& s2 = engine.update(0.016);
+  EXPECT_TRUE(s2.skipped("terrain"));
+  EXPECT_EQ(s2.skip_reasons.at("terrain"), "camera and terrain unchanged");
+  reg.patch<Transform>(cam, [](Transform& t) { t.position_m *= 1.001; });
+  EXPECT_TRUE(engine.update(0.016).ran("terrain"));
+  EXPECT_GT(svc.mesh()->revision, rev);
+  svc.set_viewport(800, 600);
+  EXPECT_TRUE(engine.update(0.016).ran("terrain"));
+  EXPECT_TRUE(engine.update(0.016).skipped("terrain"));
+}
