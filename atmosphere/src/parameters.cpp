@@ -120,7 +120,8 @@ std::vector<std::string> validation_errors(const AtmosphereParameters& p,
       if (bad) {
         std::string range = (a.min_exclusive ? "(" : "[") + fmt(a.info.min_value) + ", " +
                             fmt(a.info.max_value) + (std::isinf(a.info.max_value) ? ")" : "]");
-        errors.push_back(name + " = " + fmt(v) + " is outside " + range + " " + a.info.unit +
+        std::string unit = a.info.unit == "1" ? "" : " " + a.info.unit;
+        errors.push_back(name + " = " + fmt(v) + " is outside " + range + unit +
                          where(sources, a.info.name));
       }
     }

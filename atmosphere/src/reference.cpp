@@ -224,7 +224,8 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
     mu_s = mu_s_new;
   }
   const bool hits_ground = ray_hits_ground(rb, r, mu);
-  double length = hits_ground ? distance_to_ground(rb, r, mu) : distance_to_top(rt, r, mu);
+  const double d_ground = hits_ground ? distance_to_ground(rb, r, mu) : 0.0;
+  double length = hits_ground ? d_ground : distance_to_top(rt, r, mu);
   length = std::min(length, d);
   if (!(length > 0.0)) return out;
 
@@ -247,13 +248,14 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
   quadratic_roots(1.0 - nu * nu, 2.0 * r * (mu - mu_s * nu), r * r * (1.0 - mu_s * mu_s) - rb * rb,
                   roots);
   if (p_.sun_angular_radius_rad > 0.0) {
-    // Umbra and penumbra cones, apex k s with k = -/+ rb / sin(alpha):
-    // (w.s + t nu)^2 = cos^2(alpha) |w + t d|^2, w = o - k s.
+    // Umbra and penumbra cones, apex k s with k = -/+ rb / sin(alpha), half-angle alpha:
+    // (w.s + t nu)^2 = cos^2(alpha) |w + t d|^2, w = o - k s. Expanded with
+    // k sin^2(alpha) = -/+ rb sin(alpha) so that nothing of size k^2 cancels.
     double alpha = p_.sun_angular_radius_rad, c2 = std::cos(alpha) * std::cos(alpha);
     for (double sign : {-1.0, 1.0}) {
-      double k = sign * rb / std::sin(alpha);
-      double ws = r * mu_s - k, wd = r * mu - k * nu, ww = r * r - 2.0 * k * r * mu_s + k * k;
-      quadratic_roots(nu * nu - c2, 2.0 * (ws * nu - c2 * wd), ws * ws - c2 * ww, roots);
+      double sk = sign * rb * std::sin(alpha);
+      quadratic_roots(nu * nu - c2, 2.0 * (r * mu_s * nu - c2 * r * mu - sk * nu),
+                      r * r * (mu_s * mu_s - c2) - 2.0 * r * mu_s * sk + rb * rb, roots);
     }
   }
   for (double t : roots)
@@ -262,7 +264,7 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
 
   const double tau_tol = 0.01 * opt_.rel_tol;
   long evals = 0;
-  const long eval_budget = 4'000'000;
+  const long eval_budget = 400'000;
 
   auto sigma_view = [&](double t) { return extinction_at(radius_at(t)); };
   // Optical depth along the view ray over [t0, t1] (no kinks inside: cut above).
@@ -271,21 +273,38 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
     return integrate_rgb(sigma_view, t0, t1, tau_tol, opt_.max_depth);
   };
 
-  // Kronrod and Gauss sums over the 15 nodes of [a, b] of density * T(viewer..x) *
-  // T(x..sun), Rayleigh and Mie; tau_a is the optical depth from the viewer to a.
+  // Where a piece touches the ground the horizon dip (acos(rb / r)) has a square-root
+  // singularity, and with it the sun's visible fraction; integrate such pieces in s with
+  // t = a + (b - a) (3 s^2 - 2 s^3), which makes sqrt(t - a) and sqrt(b - t) smooth.
+  struct Piece {
+    double a, b;
+    bool smooth_ends;
+    double t(double s) const { return smooth_ends ? a + (b - a) * s * s * (3.0 - 2.0 * s) : a + (b - a) * s; }
+    double jac(double s) const { return smooth_ends ? (b - a) * 6.0 * s * (1.0 - s) : (b - a); }
+  };
+  std::vector<Piece> pieces;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    if (!(cuts[i + 1] > cuts[i])) continue;
+    bool at_ground = (i == 0 && r <= rb) || (i + 2 == cuts.size() && hits_ground && length >= d_ground);
+    pieces.push_back({cuts[i], cuts[i + 1], at_ground && p_.sun_angular_radius_rad > 0.0});
+  }
+
+  // Kronrod and Gauss sums over the 15 nodes of [sa, sb] (piece parameter) of density *
+  // T(viewer..x) * T(x..sun), Rayleigh and Mie; tau_a is the optical depth to t(sa).
   struct Sums {
     Rgb kr{0.0}, km{0.0}, gr{0.0}, gm{0.0};
   };
-  auto node_sums = [&](double a, double b, const Rgb& tau_a) {
-    auto x = gk_nodes(a, b);
+  auto node_sums = [&](const Piece& pc, double sa, double sb, const Rgb& tau_a) {
+    auto x = gk_nodes(sa, sb);
     Sums s;
     Rgb tau = tau_a;
-    double t_prev = a;
+    double t_prev = pc.t(sa);
     for (int i = 0; i < 15; ++i) {
-      tau += tau_between(t_prev, x[i]);  // accumulated node to node
-      t_prev = x[i];
-      double rx = radius_at(x[i]);
-      Rgb w = glm::exp(-tau) * transmittance_to_sun(rx, mu_s_at(x[i], rx));
+      double t = pc.t(x[i]);
+      tau += tau_between(t_prev, t);  // accumulated node to node
+      t_prev = t;
+      double rx = radius_at(t);
+      Rgb w = glm::exp(-tau) * transmittance_to_sun(rx, mu_s_at(t, rx)) * pc.jac(x[i]);
       Rgb fr = rayleigh_density(rx) * w, fm = mie_density(rx) * w;
       s.kr += kronrod_weight(i) * fr;
       s.km += kronrod_weight(i) * fm;
@@ -293,7 +312,7 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
       s.gm += gauss_weight(i) * fm;
       ++evals;
     }
-    double h = 0.5 * (b - a);
+    double h = 0.5 * (sb - sa);
     s.kr *= h;
     s.km *= h;
     s.gr *= h;
@@ -305,15 +324,13 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
   Rgb est_r(0.0), est_m(0.0);
   {
     Rgb tau(0.0);
-    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-      double a = cuts[i], b = cuts[i + 1];
-      if (!(b > a)) continue;
+    for (const Piece& pc : pieces) {
       for (int j = 0; j < 4; ++j) {
-        double a2 = a + (b - a) * j / 4.0, b2 = (j == 3) ? b : a + (b - a) * (j + 1) / 4.0;
-        Sums s = node_sums(a2, b2, tau);
+        double s0 = j / 4.0, s1 = (j + 1) / 4.0;
+        Sums s = node_sums(pc, s0, s1, tau);
         est_r += s.kr;
         est_m += s.km;
-        tau += tau_between(a2, b2);
+        tau += tau_between(pc.t(s0), pc.t(s1));
       }
     }
   }
@@ -323,24 +340,23 @@ ReferenceResult ReferenceIntegrator::evaluate(double r, double mu, double mu_s, 
 
   // Pass 2: adaptive bisection, left to right so the viewer's optical depth is carried.
   Rgb total_r(0.0), total_m(0.0);
-  auto refine = [&](auto&& self, double a, double b, const Rgb& tau_a, int depth) -> Rgb {
-    Sums s = node_sums(a, b, tau_a);
-    double share = (b - a) / length;
+  auto refine = [&](auto&& self, const Piece& pc, double sa, double sb, const Rgb& tau_a,
+                    int depth) -> Rgb {
+    Sums s = node_sums(pc, sa, sb, tau_a);
+    double share = std::max((pc.t(sb) - pc.t(sa)) / length, (sb - sa) * 1e-3);
     Rgb er = glm::abs(s.kr - s.gr) / (tol_r * share), em = glm::abs(s.km - s.gm) / (tol_m * share);
     double worst = std::max({er.r, er.g, er.b, em.r, em.g, em.b});
     if (worst <= 1.0 || depth <= 0 || evals > eval_budget) {
       total_r += s.kr;
       total_m += s.km;
-      return tau_a + tau_between(a, b);
+      return tau_a + tau_between(pc.t(sa), pc.t(sb));
     }
-    double m = 0.5 * (a + b);
-    Rgb tau_m = self(self, a, m, tau_a, depth - 1);
-    return self(self, m, b, tau_m, depth - 1);
+    double m = 0.5 * (sa + sb);
+    Rgb tau_m = self(self, pc, sa, m, tau_a, depth - 1);
+    return self(self, pc, m, sb, tau_m, depth - 1);
   };
   Rgb tau(0.0);
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-    if (cuts[i + 1] > cuts[i]) tau = refine(refine, cuts[i], cuts[i + 1], tau, opt_.max_depth);
-  }
+  for (const Piece& pc : pieces) tau = refine(refine, pc, 0.0, 1.0, tau, opt_.max_depth);
 
   out.transmittance = glm::exp(-tau);
   out.rayleigh = p_.rayleigh.scattering * rayleigh_phase(nu) * total_r;

@@ -1,0 +1,16 @@
+orrery_add_test(NAME test_atmosphere
+  SOURCES test_parameters.cpp test_reference.cpp test_tables.cpp test_evaluator.cpp
+          test_atmosphere_system.cpp
+  DEPS orrery::atmosphere LABELS atmosphere TIMEOUT 120)
+target_compile_definitions(test_atmosphere PRIVATE
+  ORRERY_SHARED_DATA_DIR="${ORRERY_DEFAULT_DATA_DIR}")
+
+# `orrery eval` end to end (exit codes, nothing written on failure, calibration rows).
+if(TARGET orrery)
+  orrery_add_test(NAME test_atmosphere_eval_cli
+    SOURCES test_eval_cli.cpp
+    DEPS orrery::core LABELS atmosphere TIMEOUT 120)
+  add_dependencies(test_atmosphere_eval_cli orrery)
+  target_compile_definitions(test_atmosphere_eval_cli PRIVATE
+    ORRERY_EXE="$<TARGET_FILE:orrery>" ORRERY_SHARED_DATA_DIR="${ORRERY_DEFAULT_DATA_DIR}")
+endif()

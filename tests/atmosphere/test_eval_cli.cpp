@@ -1,0 +1,140 @@
+// `orrery eval` end to end: the interface other tools rely on (issue 3).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path dir() {
+  static fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / ("orrery-eval-cli-" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  fs::path p = dir() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+struct RunResult {
+  int status;
+  std::string out, err;
+};
+
+RunResult run(const std::string& args) {
+  fs::path out = dir() / "stdout.txt", err = dir() / "stderr.txt";
+  std::string cmd = std::string(ORRERY_EXE) + " eval " + args + " >" + out.string() + " 2>" + err.string();
+  int raw = std::system(cmd.c_str());
+  RunResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::stringstream a, b;
+  a << std::ifstream(out).rdbuf();
+  b << std::ifstream(err).rdbuf();
+  r.out = a.str();
+  r.err = b.str();
+  return r;
+}
+
+const char* kHeader = "r_m,mu,mu_s,nu,d_m,t_r,t_g,t_b,rayleigh_r,rayleigh_g,rayleigh_b,mie_r,mie_g,mie_b";
+
+const char* kCalibrationParams = R"(return {
+  bottom_radius_m = 6360000, top_radius_m = 6420000,
+  rayleigh = { scattering = {5.8023393817e-6, 1.3557762448e-5, 3.3100005976e-5}, scale_height_m = 8000 },
+  mie = { scattering = 3.996e-6, extinction = 4.44e-6, scale_height_m = 1200, g = 0.8 },
+  sun_irradiance = 1, sun_angular_radius_rad = 0, ground_albedo = 0,
+}
+)";
+
+}  // namespace
+
+TEST(EvalCli, CalibrationFileAsItIsWith17Digits) {
+  std::string params = write("calib.lua", kCalibrationParams);
+  RunResult r = run("--params " + params + " --method reference --points " + std::string(ORRERY_SHARED_DATA_DIR) +
+              "/atmosphere_calibration.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream in(r.out);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, kHeader);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    if (rows == 1) {
+      // 6360000,1,1,1,,0.94959372705699...: whole ray, t_r to 17 digits.
+      EXPECT_EQ(line.rfind("6360000,1,1,1,,0.949593727056", 0), 0u) << line;
+    }
+  }
+  EXPECT_EQ(rows, 8);
+}
+
+TEST(EvalCli, TableMethodAndOptions) {
+  std::string pts = write("pts.csv",
+                          "# comment\nmu,r_m,extra,mu_s,nu,d_m\n0.5,6361000,x,0.5,1,\n"
+                          "-0.2,6362000,y,0.3,0.2,1000\n1,6420000,z,1,1,0\n");
+  for (const char* opts : {"", "--table-size 32x16x16 --parameterisation paper --eq8 paper",
+                           "--table-size 16x8x12"}) {
+    RunResult r = run(std::string("--params earth --method table --points ") + pts + " " + opts);
+    ASSERT_EQ(r.status, 0) << opts << r.err;
+    std::istringstream in(r.out);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, kHeader);
+    int rows = 0;
+    while (std::getline(in, line)) ++rows;
+    EXPECT_EQ(rows, 3);
+  }
+  RunResult z = run("--params mars --method reference --points " + pts);
+  ASSERT_EQ(z.status, 0) << z.err;
+  // d_m = 0: T = 1 and no radiance.
+  EXPECT_NE(z.out.find(",0,1,1,1,0,0,0,0,0,0\n"), std::string::npos) << z.out;
+}
+
+TEST(EvalCli, BadInputExits1AndWritesNothing) {
+  std::string good = write("good.csv", "r_m,mu,mu_s,nu\n6361000,0.5,0.5,1\n");
+  struct Case {
+    std::string csv, expect;
+  };
+  for (const Case& c : {Case{"r_m,mu,mu_s,nu\n6361000,0.5,0.5,1\n6361000,1.5,0.5,1\n", "row 2"},
+                        Case{"r_m,mu,mu_s,nu\n6361000,1,0.5,1\n", "row 1"},  // not realisable
+                        Case{"r_m,mu,mu_s,nu,d_m\n6361000,0.5,0.5,1,-3\n", "negative"},
+                        Case{"r_m,mu,mu_s,nu\n6361000,abc,0.5,1\n", "not a number"},
+                        Case{"r_m,mu,nu\n6361000,0.5,1\n", "mu_s"},
+                        Case{"r_m,mu,mu_s,nu\n6361000,0.5\n", "missing"}}) {
+    std::string pts = write("bad.csv", c.csv);
+    RunResult r = run("--params earth --method reference --points " + pts);
+    EXPECT_EQ(r.status, 1) << c.csv;
+    EXPECT_TRUE(r.out.empty()) << c.csv;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+  }
+  std::string bad_params = write("bad.lua", "return { base = \"earth\",\n  mie = { g = 1.2 } }\n");
+  RunResult r = run("--params " + bad_params + " --method reference --points " + good);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("atmosphere.mie.g = 1.2 is outside [-0.999, 0.999] (" + bad_params + ":2)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(run("--params nowhere.lua --method reference --points " + good).status, 1);
+  EXPECT_EQ(run("--params earth --method reference --points /nonexistent.csv").status, 1);
+}
+
+TEST(EvalCli, UsageErrorsExit2) {
+  std::string good = write("good2.csv", "r_m,mu,mu_s,nu\n6361000,0.5,0.5,1\n");
+  EXPECT_EQ(run("--params earth --points " + good).status, 2);
+  EXPECT_EQ(run("--params earth --method magic --points " + good).status, 2);
+  EXPECT_EQ(run("--params earth --method table --table-size 12x12 --points " + good).status, 2);
+  EXPECT_EQ(run("--params earth --method table --parameterisation odd --points " + good).status, 2);
+  EXPECT_EQ(run("--params earth --method table --eq8 wrong --points " + good).status, 2);
+  EXPECT_EQ(run("--params earth --method reference --points " + good + " --bogus").status, 2);
+  EXPECT_EQ(run("--help").status, 0);
+}
