@@ -244,6 +244,22 @@ struct TerrainLod::Impl {
     NodeData nd = t.nodes[Tile::offset(t.a - 1) + li];
     float e5 = t.leaf_own5[li];
     NodeData out = nd;
+    // Height bounds: the grid (bilinear) at the node, plus the leaf's relief scaled to the
+    // node's size (twice, for the bicubic's overshoot), plus the detail still to come.
+    {
+      const int L = self.levels_, n = (1 << t.a) + 1;
+      double sc = std::ldexp(1.0, -(L - t.a));  // lattice units -> grid cells
+      std::int64_t s = std::int64_t(1) << (L - k);
+      double gx = (static_cast<double>(ix * s) + 0.5 * s) * sc, gy = (static_cast<double>(iy * s) + 0.5 * s) * sc;
+      int x0 = std::min(static_cast<int>(gx), n - 2), y0 = std::min(static_cast<int>(gy), n - 2);
+      double fx = gx - x0, fy = gy - y0;
+      const HeightField& hf = *self.height_;
+      auto H = [&](int i, int j) { return hf.display_m(t.h[static_cast<std::size_t>(j) * n + i]); };
+      double hm = (1 - fy) * ((1 - fx) * H(x0, y0) + fx * H(x0 + 1, y0)) + fy * ((1 - fx) * H(x0, y0 + 1) + fx * H(x0 + 1, y0 + 1));
+      double half = 2.0 * (nd.hmax - nd.hmin) * std::ldexp(1.0, -sh) + hf.detail_bound_m(k);
+      out.hmin = static_cast<float>(std::max<double>(hm - half, nd.hmin));
+      out.hmax = static_cast<float>(std::min<double>(hm + half, nd.hmax));
+    }
     out.own = static_cast<float>(vown(t, k + 1, e5, nd.hmax));
     out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 2, e5, nd.hmax)));
     return out;
@@ -266,7 +282,9 @@ struct TerrainLod::Impl {
     g.centre = u * (R + hmid);
     double theta = 0.505 * std::sqrt(4 * half * half + dlon * dlon * std::cos(lat_eq) * std::cos(lat_eq));
     g.radius = (R + nd.hmax) * theta + 0.5 * (nd.hmax - nd.hmin) + 1e-3;
-    g.d = R * 2 * half;
+    // Edge length: the square root of the node's area, so the thin wedges that meet at a
+    // pole count as the small blocks they are instead of refining 24 x 2^k of them.
+    g.d = R * std::sqrt(2 * half * std::min(2 * half, dlon * std::max(clat, 1e-6)));
     g.l = std::max(glm::length(eye - g.centre) - g.radius, 1e-3);
     return g;
   }
@@ -429,13 +447,15 @@ struct TerrainLod::Impl {
     return r;
   }
 
-  // Vertex at (gi, gj) blended from the coarser surface (mid of a and b) by m.
-  VertexRef morphed(std::int64_t gi, std::int64_t gj, const VertexRef& a, const VertexRef& b, double m) {
+  // Vertex at (gi, gj) blended from the coarser surface (mid of a and b, or the centroid
+  // of a, b, c when c is given) by m.
+  VertexRef morphed(std::int64_t gi, std::int64_t gj, const VertexRef& a, const VertexRef& b, double m,
+                    const VertexRef* c = nullptr) {
     VertexRef v = vref(gi, gj);
     if (v.key == a.key) return a;  // collapsed pole edge
-    glm::dvec3 coarse = 0.5 * (a.pos + b.pos);
+    glm::dvec3 coarse = c ? (a.pos + b.pos + c->pos) / 3.0 : 0.5 * (a.pos + b.pos);
     v.pos = coarse + m * (v.pos - coarse);
-    glm::vec3 cn = 0.5f * (a.normal + b.normal);
+    glm::vec3 cn = c ? (a.normal + b.normal + c->normal) / 3.0f : 0.5f * (a.normal + b.normal);
     glm::vec3 nn = cn + static_cast<float>(m) * (v.normal - cn);
     float len = glm::length(nn);
     v.normal = len > 1e-12f ? nn / len : v.normal;
@@ -457,6 +477,7 @@ struct TerrainLod::Impl {
     tv.elevation_m = v.elevation;
     tv.morph = v.morph;
     out->vertices.push_back(tv);
+    out->vertex_ids.push_back(v.key);
     return idx;
   }
 
@@ -489,7 +510,8 @@ struct TerrainLod::Impl {
     NodeData nd = node_data(tile, k, ix, iy);
     NodeGeom g = geom(tile, k, ix, iy, nd);
     bool opened = false;
-    if (!in_patch && (!en.split || g.radius <= std::max(self.lod_.patch_min_radius_m, 0.5 * glm::length(eye - g.centre)))) {
+    // Float precision: |position| <= 50 l keeps rounding below ~0.01 px (see terrain_mesh.h).
+    if (!in_patch && (!en.split || g.radius <= std::max(self.lod_.patch_min_radius_m, 50.0 * g.l))) {
       begin_patch(tile, k, g.centre);
       opened = true;
     }
@@ -497,8 +519,16 @@ struct TerrainLod::Impl {
     int pc;  // corner index that is the parent's centre
     bool west = !(ix & 1), north = !(iy & 1);
     pc = north ? (west ? 2 : 3) : (west ? 1 : 0);
-    VertexRef C = morphed(gi0 + hs, gj0 + hs, corner[pc], corner[(pc + 2) & 3],
-                          k == 0 ? 1.0 : morph_of(f_parent));
+    // At a pole the node is a triangle (two corners are the pole) and the diagonal would
+    // leave a zero-area fan triangle while morphing: start from the centroid instead.
+    const bool north_pole = t.ty == 0 && iy == 0, south_pole = t.ty == self.layout_.tiles_y - 1 &&
+                                                                iy == (std::int64_t(1) << k) - 1;
+    VertexRef C;
+    if (north_pole || south_pole)
+      C = morphed(gi0 + hs, gj0 + hs, corner[north_pole ? 2 : 0], corner[north_pole ? 3 : 1],
+                  k == 0 ? 1.0 : morph_of(f_parent), &corner[north_pole ? 0 : 2]);
+    else
+      C = morphed(gi0 + hs, gj0 + hs, corner[pc], corner[(pc + 2) & 3], k == 0 ? 1.0 : morph_of(f_parent));
     // Edge midpoints: present if this node or the neighbour splits; morph by the smaller f.
     VertexRef M[4];
     bool has[4] = {false, false, false, false};
@@ -557,6 +587,7 @@ struct TerrainLod::Impl {
         out->indices.insert(out->indices.end(), {ic, idx[i], idx[j]});
       }
       ++self.stats_.leaves;
+      ++self.stats_.leaves_per_level[k];
       leaves.insert(node_key(tile, k, ix, iy));
       // Measured error: unresolved detail plus what the morph still holds back.
       double err = P * nd.own / g.l;
