@@ -7,12 +7,16 @@ const std::vector<SceneDescription>& paper_scenes() {
   // at sunrise, early morning and midday; Mars from space; Valles Marineris (10 S, 70 W).
   static const std::vector<SceneDescription> scenes = {
       {"earth_space", "Earth from space", "earth", {20, 10, 2.0e7, 180, -90, 40}, 40, 120, 4},
-      {"south_america_sunrise", "South America after sunrise", "earth", {-15, -60, 1.5e6, 270, -55, 50}, 80, 90, 10},
-      {"alps_sunrise", "The Alps at sunrise", "earth", {46.5, 9, 4000, 90, 3, 60}, 89.5, 95, 10},
-      {"alps_morning", "The Alps in the early morning", "earth", {46.5, 9, 4000, 90, 3, 60}, 75, 110, 10},
-      {"alps_midday", "The Alps at midday", "earth", {46.5, 9, 4000, 0, 3, 60}, 30, 180, 10},
-      {"mars_space", "Mars from space", "mars", {10, -60, 1.2e7, 180, -90, 40}, 40, 120, 10},
-      {"valles_marineris", "Valles Marineris", "mars", {-10, -70, 30000, 0, -10, 60}, 60, 120, 20},
+      // From 6000 km over the Atlantic, South America with the terminator just west of it.
+      {"south_america_sunrise", "South America after sunrise", "earth", {-12, -45, 6.0e6, 270, -62, 55}, 70, 90, 6},
+      // At 3 km in the Ticino (46.4 N, 8.6 E), looking east along the range towards the
+      // Bernina group (about 46.5 N, 9-10 E).
+      {"alps_sunrise", "The Alps at sunrise", "earth", {46.4, 8.6, 3000, 80, -1.5, 60}, 88.5, 95, 12},
+      {"alps_morning", "The Alps in the early morning", "earth", {46.4, 8.6, 3000, 80, -1.5, 60}, 72, 110, 10},
+      {"alps_midday", "The Alps at midday", "earth", {46.4, 8.6, 3000, 80, -1.5, 60}, 28, 180, 10},
+      {"mars_space", "Mars from space", "mars", {10, -60, 1.2e7, 180, -90, 40}, 40, 120, 12},
+      // Over the canyon's southern rim, looking north across Valles Marineris.
+      {"valles_marineris", "Valles Marineris", "mars", {-12, -72, 12000, 0, -12, 60}, 50, 120, 16},
   };
   return scenes;
 }

@@ -7,7 +7,7 @@ namespace orrery::terrain {
 
 double preset_radius_m(const std::string& planet) {
   if (planet == "mars") return 3396e3;
-  return 6371e3;
+  return 6360e3;
 }
 
 PlanetTerrain load_planet_terrain(const TerrainSources& s, const Lattice& lattice,
@@ -16,7 +16,9 @@ PlanetTerrain load_planet_terrain(const TerrainSources& s, const Lattice& lattic
     throw Error("terrain.detail_roughness = " + std::to_string(s.detail_roughness) +
                 " is outside [0, 0.2]");
   PlanetTerrain out;
-  out.radius_m = preset_radius_m(s.planet);
+  if (!(s.radius_m >= 0.0 && s.radius_m <= 1e8))
+    throw Error("terrain.radius_m = " + std::to_string(s.radius_m) + " is outside [0, 1e8] (0 = preset)");
+  out.radius_m = s.radius_m > 0.0 ? s.radius_m : preset_radius_m(s.planet);
   const bool earth = s.planet == "earth", mars = s.planet == "mars";
   std::shared_ptr<GeoGrid> grid;
   if (!s.dem_path.empty()) {

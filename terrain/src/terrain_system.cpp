@@ -31,14 +31,14 @@ void TerrainService::run(Engine& engine, FrameStats& stats) {
   if (!tc || !ct || !cc) return;
   TerrainComponent want = *tc;
   if (want.lod.pixel_error < 0) want.lod.pixel_error = ss.terrain_pixel_error;
+  // The datum is the planet's reference radius (sea level / areoid), one radius for the
+  // terrain, the atmosphere's ground and the camera's alt_m.
+  if (const Planet* p = reg.try_get<Planet>(ss.active_planet); p && p->reference_radius_m > 0)
+    want.sources.radius_m = p->reference_radius_m;
   bool rebuild = !lod_ || planet_ != ss.active_planet || !(want.sources == built_for_.sources) ||
                  !(want.layout == built_for_.layout);
   if (rebuild) {
     terrain_ = load_planet_terrain(want.sources, {want.layout.tiles_x, want.layout.tiles_y}, engine.data_path());
-    if (const Planet* p = reg.try_get<Planet>(ss.active_planet))
-      if (p->reference_radius_m > 0 && std::abs(p->reference_radius_m - terrain_.radius_m) > 1.0)
-        engine.logger().warning("terrain: planet radius " + std::to_string(p->reference_radius_m) +
-                                " m differs from the terrain's " + std::to_string(terrain_.radius_m) + " m");
     lod_ = std::make_unique<TerrainLod>(terrain_.height, terrain_.albedo, want.layout, want.lod);
     elevation_source_ = terrain_.elevation_source;
     albedo_source_ = terrain_.albedo_source;

@@ -130,16 +130,16 @@ TEST(Evaluator, TerrainLightingEqs9To12) {
   Evaluator ev(set);
   const float rb = float(set.params.bottom_radius_m);
   // Sun at the zenith over flat ground, viewed from 1 km straight down.
-  glm::vec3 ground = ev.ground_radiance(rb, 1.0f, 1.0f, 0.3f);
+  glm::vec3 ground = ev.ground_radiance(rb, 1.0f, 1.0f, glm::vec3(0.3f));
   glm::vec3 t_sun = ev.transmittance_to_sun(rb, 1.0f);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(ground[c], 0.3f / 3.14159265f * t_sun[c], 1e-6f);
-  glm::vec3 total = ev.terrain_radiance(rb + 1000.0f, -1.0f, 1.0f, -1.0f, 1000.0f, 1.0f, 0.3f);
+  glm::vec3 total = ev.terrain_radiance(rb + 1000.0f, -1.0f, 1.0f, -1.0f, 1000.0f, 1.0f, glm::vec3(0.3f));
   glm::vec3 t_view = ev.view_transmittance(rb + 1000.0f, -1.0f, 1000.0f);
   auto seg = ev.segment_radiance(rb + 1000.0f, -1.0f, 1.0f, -1.0f, 1000.0f);
   for (int c = 0; c < 3; ++c)
     EXPECT_NEAR(total[c], ground[c] * t_view[c] + seg.rayleigh[c] + seg.mie[c], 1e-6f);
   // No light on the night side.
-  EXPECT_EQ(ev.ground_radiance(rb, -0.5f, 1.0f, 0.3f), glm::vec3(0.0f));
+  EXPECT_EQ(ev.ground_radiance(rb, -0.5f, 1.0f, glm::vec3(0.3f)), glm::vec3(0.0f));
 }
 
 TEST(Evaluator, PaperParameterisationWorksToo) {

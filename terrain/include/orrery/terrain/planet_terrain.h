@@ -26,6 +26,8 @@ struct TerrainSources {
   bool procedural_detail = true;    // fBm below the data's resolution
   double detail_roughness = 0.012;  // slope per octave, [0, 0.2]
   bool require_data = false;        // true: no procedural fallback (throws instead)
+  double radius_m = 0.0;            // datum radius; 0 = the planet's preset (the terrain
+                                    // system sets it from core's Planet::reference_radius_m)
   friend bool operator==(const TerrainSources&, const TerrainSources&) = default;
 };
 
@@ -37,7 +39,9 @@ struct PlanetTerrain {
   double radius_m = 6371e3;
 };
 
-double preset_radius_m(const std::string& planet);  // Earth 6371 km, Mars 3396 km (MOLA)
+// Earth 6360 km (the atmosphere preset's bottom radius, so sea level is where the
+// atmosphere starts, PAPER.md Eqs. 9-12), Mars 3396 km (MOLA areoid).
+double preset_radius_m(const std::string& planet);
 // Throws orrery::Error for a bad file (never a silent fallback when a path is given).
 PlanetTerrain load_planet_terrain(const TerrainSources& sources, const Lattice& lattice,
                                   const DataPath& data_path);
