@@ -6,8 +6,14 @@ set(ORRERY_SKIP_COMMANDS "" CACHE STRING "cmd_*.cpp files to leave out of the or
 foreach(skip IN LISTS ORRERY_SKIP_COMMANDS)
   list(FILTER ORRERY_COMMAND_SOURCES EXCLUDE REGEX "/${skip}$")
 endforeach()
-add_executable(orrery main.cpp command.cpp ${ORRERY_COMMAND_SOURCES})
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(EPOXY_APP REQUIRED IMPORTED_TARGET epoxy)
+add_executable(orrery main.cpp command.cpp viewer/viewer.cpp viewer/camera_controller.cpp
+                      ${ORRERY_COMMAND_SOURCES})
+target_include_directories(orrery PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(orrery PRIVATE orrery::core orrery::atmosphere orrery::terrain
-                                     orrery::render orrery::scripting)
+                                     orrery::render orrery::scripting
+                              PkgConfig::IMGUI PkgConfig::GLFW3 PkgConfig::EPOXY_APP ${CMAKE_DL_LIBS})
 orrery_warnings(orrery)
 install(TARGETS orrery RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

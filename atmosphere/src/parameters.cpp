@@ -159,4 +159,23 @@ unsigned changed_tables(const AtmosphereParameters& a, const AtmosphereParameter
   return mask;
 }
 
+std::vector<double*> field_values(AtmosphereParameters& p, const std::string& name) {
+  auto rgb_ptrs = [](Rgb& v) { return std::vector<double*>{&v.r, &v.g, &v.b}; };
+  if (name == "atmosphere.bottom_radius_m") return {&p.bottom_radius_m};
+  if (name == "atmosphere.top_radius_m") return {&p.top_radius_m};
+  if (name == "atmosphere.rayleigh.scattering") return rgb_ptrs(p.rayleigh.scattering);
+  if (name == "atmosphere.rayleigh.scale_height_m") return {&p.rayleigh.scale_height_m};
+  if (name == "atmosphere.mie.scattering") return rgb_ptrs(p.mie.scattering);
+  if (name == "atmosphere.mie.extinction") return rgb_ptrs(p.mie.extinction);
+  if (name == "atmosphere.mie.scale_height_m") return {&p.mie.scale_height_m};
+  if (name == "atmosphere.mie.g") return {&p.mie.g};
+  if (name == "atmosphere.absorption.extinction") return rgb_ptrs(p.absorption.extinction);
+  if (name == "atmosphere.absorption.center_m") return {&p.absorption.center_m};
+  if (name == "atmosphere.absorption.width_m") return {&p.absorption.width_m};
+  if (name == "atmosphere.sun_irradiance") return rgb_ptrs(p.sun_irradiance);
+  if (name == "atmosphere.sun_angular_radius_rad") return {&p.sun_angular_radius_rad};
+  if (name == "atmosphere.ground_albedo") return {&p.ground_albedo};
+  throw ContractError("field_values: unknown field '" + name + "'");
+}
+
 }  // namespace orrery::atmosphere

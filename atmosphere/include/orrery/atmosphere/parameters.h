@@ -91,4 +91,9 @@ bool is_preset(const std::string& name);
 // Tables a change from a to b invalidates (TableMask bits).
 unsigned changed_tables(const AtmosphereParameters& a, const AtmosphereParameters& b);
 
+// Mutable view of a field by dotted name (field_infos()): 1 value, or 3 for RGB fields.
+// For editors (the viewer's parameter panel); validate() the result before use.
+// Throws ContractError for an unknown name.
+std::vector<double*> field_values(AtmosphereParameters& params, const std::string& name);
+
 }  // namespace orrery::atmosphere

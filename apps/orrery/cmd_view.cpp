@@ -1,0 +1,42 @@
+// orrery view: the interactive viewer (needs a display; under Xvfb on headless machines).
+#include <cstdio>
+
+#include "command.h"
+#include "viewer/viewer.h"
+
+namespace orrery::cli {
+namespace {
+
+const char* kUsage =
+    "usage: orrery view [SCRIPT.lua] [--planet earth|earth-paper|mars] [--width W --height H]\n"
+    "                   [--out DIR] [--commands FILE] [--frames N] [--fixed-step]\n"
+    "Opens a window over the engine with a console, a parameter panel and stats.\n"
+    "SCRIPT.lua plays in real time (pause and step from the Stats window or the console).\n"
+    "--commands FILE feeds one console line per frame, as if typed (':' lines are viewer\n"
+    "commands, ':help' lists them); --frames N closes after N frames; --out DIR receives\n"
+    "screenshots (F12, the Screenshot button or ':screenshot FILE.png').\n";
+
+int run_view(const std::vector<std::string>& argv) {
+  Args args(argv, {"planet", "width", "height", "out", "commands", "frames"}, {"fixed-step"}, 1);
+  if (args.help()) {
+    std::fputs(kUsage, stdout);
+    return kOk;
+  }
+  viewer::ViewerOptions o;
+  o.planet = args.value_or("planet", "earth");
+  if (o.planet != "earth" && o.planet != "earth-paper" && o.planet != "mars")
+    throw UsageError{"--planet '" + o.planet + "' is not one of earth, earth-paper, mars"};
+  o.width = static_cast<int>(args.integer("width", 1280, 64, 16384));
+  o.height = static_cast<int>(args.integer("height", 720, 64, 16384));
+  o.out_dir = args.value_or("out", ".");
+  o.commands = args.value_or("commands", "");
+  o.max_frames = static_cast<int>(args.integer("frames", 0, 0, 100000000));
+  o.fixed_step = args.flag("fixed-step");
+  if (!args.positional().empty()) o.script = args.positional()[0];
+  return viewer::run_viewer(o);
+}
+
+CommandRegistrar reg{{"view", "interactive viewer window (console, parameters, stats)", kUsage, run_view}};
+
+}  // namespace
+}  // namespace orrery::cli

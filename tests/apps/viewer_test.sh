@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The viewer under Xvfb on llvmpipe: an input script drives the console and the parameter
+# panel's write path; the test checks that the overlay is drawn, the console evaluated a
+# line, and a parameter change reached the render. Fails (never skips) without Xvfb.
+set -u
+orrery="$1"
+commands="$2"
+command -v Xvfb >/dev/null || { echo "FAIL: Xvfb not installed (apt-get install xvfb)"; exit 1; }
+tmp=$(mktemp -d)
+display=""
+for n in $(seq 90 130); do
+  if [ ! -e /tmp/.X$n-lock ]; then display=":$n"; break; fi
+done
+[ -n "$display" ] || { echo "FAIL: no free X display number"; exit 1; }
+Xvfb "$display" -screen 0 1024x768x24 -nolisten tcp >"$tmp/xvfb.log" 2>&1 &
+xpid=$!
+trap 'kill $xpid 2>/dev/null; rm -rf "$tmp"' EXIT
+for i in $(seq 50); do [ -e "/tmp/.X11-unix/X${display#:}" ] && break; sleep 0.1; done
+DISPLAY="$display" timeout 300 "$orrery" view --planet earth --commands "$commands" --out "$tmp" \
+  --width 800 --height 600 --fixed-step >"$tmp/out.txt" 2>&1
+rc=$?
+cat "$tmp/out.txt"
+fail=0
+[ $rc -eq 0 ] || { echo "FAIL: viewer exit status $rc"; fail=1; }
+grep -qx "42" "$tmp/out.txt" || { echo "FAIL: the console did not evaluate =1+41"; fail=1; }
+grep -q "last recompute: earth/phase" "$tmp/out.txt" || { echo "FAIL: mie.g did not recompute the phase table"; fail=1; }
+# Overlay: pixels under the Stats and Parameters windows differ with the overlay on and off.
+screen() { grep "^pixel $1 $2 " "$tmp/out.txt" | sed -n "$3p" | awk '{print $5, $6, $7}'; }
+drawn=0
+for xy in "330 60" "450 250"; do
+  on=$(screen $xy 1); off=$(screen $xy 2)
+  [ -n "$on" ] && [ -n "$off" ] && [ "$on" != "$off" ] && drawn=1
+done
+[ $drawn -eq 1 ] || { echo "FAIL: the overlay is not drawn"; fail=1; }
+# The parameter change reached the render: the planet's centre pixel changed.
+before=$(grep '^pixel 400 300' "$tmp/out.txt" | sed -n 1p | cut -d' ' -f8-)
+after=$(grep '^pixel 400 300' "$tmp/out.txt" | sed -n 2p | cut -d' ' -f8-)
+[ -n "$before" ] && [ "$before" != "$after" ] || { echo "FAIL: render unchanged by the panel write ($before / $after)"; fail=1; }
+[ -s "$tmp/viewer.png" ] || { echo "FAIL: no screenshot"; fail=1; }
+[ $fail -eq 0 ] && echo "viewer test passed"
+exit $fail
