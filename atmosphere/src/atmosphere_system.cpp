@@ -1,5 +1,8 @@
 #include "orrery/atmosphere/atmosphere_system.h"
 
+#include <atomic>
+#include <chrono>
+#include <future>
 #include <vector>
 
 #include "orrery/core/components.h"
@@ -18,6 +21,96 @@ bool same_spec(const TableSpec& a, const TableSpec& b) {
          a.transmittance_samples == b.transmittance_samples;
 }
 }  // namespace
+
+// The tables one planet needs for (params, spec): each is kept when its key matches,
+// else loaded from the cache or built. Runs on the frame's thread or on a worker.
+struct Built {
+  std::shared_ptr<const TransmittanceTable> transmittance;
+  std::shared_ptr<const ScatteringTable> scattering;
+  std::shared_ptr<const PhaseTable> phase;
+  bool transmittance_new = false, scattering_new = false, phase_new = false;
+};
+
+static Built build_needed(const AtmosphereParameters& params, const TableSpec& spec,
+                          const std::optional<std::filesystem::path>& cache_dir, const PlanetTables& current,
+                          const ProgressFn& progress) {
+  std::optional<TableCache> cache;
+  if (cache_dir) cache.emplace(*cache_dir);
+  Built b{current.transmittance, current.scattering, current.phase};
+  const std::uint64_t tk = transmittance_key(params, spec);
+  const std::uint64_t sk = scattering_key(params, spec);
+  const std::uint64_t pk = phase_key(params, spec);
+  if (!b.transmittance || b.transmittance->key != tk) {
+    std::optional<TransmittanceTable> t;
+    if (cache) t = cache->load_transmittance(tk);
+    if (!t) {
+      t = build_transmittance(params, spec, progress);
+      if (cache) cache->store(*t);
+    }
+    b.transmittance = std::make_shared<const TransmittanceTable>(std::move(*t));
+    b.transmittance_new = true;
+  }
+  if (!b.scattering || b.scattering->key != sk) {
+    std::optional<ScatteringTable> sc;
+    if (cache) sc = cache->load_scattering(sk);
+    if (!sc) {
+      sc = build_scattering(params, spec, *b.transmittance, progress);
+      if (cache) cache->store(*sc);
+    }
+    b.scattering = std::make_shared<const ScatteringTable>(std::move(*sc));
+    b.scattering_new = true;
+  }
+  if (!b.phase || b.phase->key != pk) {
+    std::optional<PhaseTable> ph;
+    if (cache) ph = cache->load_phase(pk);
+    if (!ph) {
+      ph = build_phase(params, spec);
+      if (cache) cache->store(*ph);
+    }
+    b.phase = std::make_shared<const PhaseTable>(std::move(*ph));
+    b.phase_new = true;
+  }
+  return b;
+}
+
+static bool up_to_date(const PlanetTables& pt, const AtmosphereParameters& params, const TableSpec& spec) {
+  return pt.transmittance && pt.transmittance->key == transmittance_key(params, spec) && pt.scattering &&
+         pt.scattering->key == scattering_key(params, spec) && pt.phase && pt.phase->key == phase_key(params, spec);
+}
+
+// A rebuild in flight on a worker thread (asynchronous mode).
+struct AtmosphereTables::Job {
+  AtmosphereParameters params;
+  TableSpec spec;
+  std::atomic<double> progress{0.0};
+  std::atomic<bool> cancel{false};
+  std::future<Built> result;
+};
+
+AtmosphereTables::AtmosphereTables() = default;
+
+AtmosphereTables::~AtmosphereTables() {
+  for (auto& [e, job] : jobs_) {
+    (void)e;
+    job->cancel = true;
+  }
+  for (auto& [e, job] : jobs_) {
+    (void)e;
+    if (job->result.valid()) job->result.wait();
+  }
+}
+
+bool AtmosphereTables::recomputing() const { return !jobs_.empty(); }
+
+double AtmosphereTables::recompute_progress() const {
+  if (jobs_.empty()) return 1.0;
+  double sum = 0;
+  for (const auto& [e, job] : jobs_) {
+    (void)e;
+    sum += job->progress.load();
+  }
+  return sum / static_cast<double>(jobs_.size());
+}
 
 const PlanetTables* AtmosphereTables::find(Entity planet) const {
   auto it = planets_.find(planet);
@@ -49,15 +142,19 @@ void AtmosphereTables::update(Engine& engine, FrameStats& stats) {
   Registry& reg = engine.registry();
   const TableSpec spec = spec_for(engine.settings());
   last_spec_ = spec;
-  std::optional<TableCache> cache;
-  if (cache_dir) cache.emplace(*cache_dir);
-
   std::vector<Entity> alive;
   reg.each<AtmosphereComponent>([&](Entity e, const AtmosphereComponent&) { alive.push_back(e); });
   // Planets whose component went away (or emptied) lose their tables.
   std::erase_if(planets_, [&](const auto& kv) {
     const auto* c = reg.try_get<AtmosphereComponent>(kv.first);
     return !c || c->params.empty();
+  });
+  std::erase_if(jobs_, [&](const auto& kv) {
+    const auto* c = reg.try_get<AtmosphereComponent>(kv.first);
+    if (c && !c->params.empty()) return false;
+    kv.second->cancel = true;
+    kv.second->result.wait();
+    return true;
   });
   for (Entity e : alive) {
     const AtmosphereParameters& params = reg.get<AtmosphereComponent>(e).params;
@@ -69,44 +166,63 @@ void AtmosphereTables::update(Engine& engine, FrameStats& stats) {
       validate(params);
       PlanetTables& pt = planets_[e];
       pt.planet_name = name;
-      const std::uint64_t tk = transmittance_key(params, spec);
-      const std::uint64_t sk = scattering_key(params, spec);
-      const std::uint64_t pk = phase_key(params, spec);
-      if (!pt.transmittance || pt.transmittance->key != tk) {
-        std::optional<TransmittanceTable> t;
-        if (cache) t = cache->load_transmittance(tk);
-        if (!t) {
-          t = build_transmittance(params, spec, progress);
-          if (cache) cache->store(*t);
+      auto install = [&](Built b) {
+        if (b.transmittance_new) ++pt.transmittance_generation, stats.tables_recomputed.push_back(name + "/transmittance");
+        if (b.scattering_new) ++pt.scattering_generation, stats.tables_recomputed.push_back(name + "/scattering");
+        if (b.phase_new) ++pt.phase_generation, stats.tables_recomputed.push_back(name + "/phase");
+        pt.transmittance = b.transmittance;
+        pt.scattering = b.scattering;
+        pt.phase = b.phase;
+      };
+      // Asynchronous mode: a finished job is swapped in; a job for outdated parameters
+      // is cancelled; the first tables of a planet are built at once (nothing to draw
+      // otherwise), later ones on a worker while the old ones keep rendering.
+      if (auto jit = jobs_.find(e); jit != jobs_.end()) {
+        Job& job = *jit->second;
+        bool stale = transmittance_key(job.params, job.spec) != transmittance_key(params, spec) ||
+                     scattering_key(job.params, job.spec) != scattering_key(params, spec) ||
+                     phase_key(job.params, job.spec) != phase_key(params, spec);
+        if (stale) {
+          job.cancel = true;
+          job.result.wait();
+          jobs_.erase(jit);
+        } else if (job.result.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+          Built b = job.result.get();  // rethrows a build error
+          jobs_.erase(jit);
+          install(std::move(b));
         }
-        pt.transmittance = std::make_shared<const TransmittanceTable>(std::move(*t));
-        ++pt.transmittance_generation;
-        stats.tables_recomputed.push_back(name + "/transmittance");
       }
-      if (!pt.scattering || pt.scattering->key != sk) {
-        std::optional<ScatteringTable> s;
-        if (cache) s = cache->load_scattering(sk);
-        if (!s) {
-          s = build_scattering(params, spec, *pt.transmittance, progress);
-          if (cache) cache->store(*s);
+      bool has_tables = pt.transmittance && pt.scattering && pt.phase;
+      if (!up_to_date(pt, params, spec) && !jobs_.count(e)) {
+        if (asynchronous && has_tables) {
+          auto job = std::make_shared<Job>();
+          job->params = params;
+          job->spec = spec;
+          Job* raw = job.get();
+          ProgressFn report = [raw, user = progress](double f) {
+            raw->progress = f;
+            if (user && !user(f)) return false;
+            return !raw->cancel.load();
+          };
+          job->result = std::async(std::launch::async, [raw, dir = cache_dir, current = pt, report] {
+            return build_needed(raw->params, raw->spec, dir, current, report);
+          });
+          jobs_[e] = std::move(job);
+        } else {
+          install(build_needed(params, spec, cache_dir, pt, progress));
         }
-        pt.scattering = std::make_shared<const ScatteringTable>(std::move(*s));
-        ++pt.scattering_generation;
-        stats.tables_recomputed.push_back(name + "/scattering");
       }
-      if (!pt.phase || pt.phase->key != pk) {
-        std::optional<PhaseTable> ph;
-        if (cache) ph = cache->load_phase(pk);
-        if (!ph) {
-          ph = build_phase(params, spec);
-          if (cache) cache->store(*ph);
-        }
-        pt.phase = std::make_shared<const PhaseTable>(std::move(*ph));
-        ++pt.phase_generation;
-        stats.tables_recomputed.push_back(name + "/phase");
+      if (jobs_.count(e)) stats.add("atmosphere.recomputing");
+      // Render-time fields (sun irradiance, ...) take effect at once; the tables keep the
+      // spec they were built with until the new ones are swapped in.
+      if (!jobs_.count(e)) {
+        pt.table_set.params = params;
+        pt.table_set.spec = spec;
+      } else {
+        pt.table_set.params.sun_irradiance = params.sun_irradiance;
+        pt.table_set.params.sun_angular_radius_rad = params.sun_angular_radius_rad;
+        pt.table_set.params.ground_albedo = params.ground_albedo;
       }
-      pt.table_set.params = params;
-      pt.table_set.spec = spec;
       pt.table_set.transmittance = pt.transmittance;
       pt.table_set.scattering = pt.scattering;
       pt.table_set.phase = pt.phase;
@@ -126,6 +242,7 @@ void register_systems(Engine& engine) {
         const Registry& reg = ctx.engine.registry();
         if (reg.any_changed_since<AtmosphereComponent>(ctx.last_run)) return "";
         const auto* service = ctx.engine.try_service<AtmosphereTables>();
+        if (service && service->recomputing()) return "";  // poll the worker
         if (service && reg.count<AtmosphereComponent>() > 0 &&
             service->spec_changed(ctx.engine.settings()))
           return "";

@@ -1,6 +1,6 @@
 orrery_add_test(NAME test_atmosphere
   SOURCES test_parameters.cpp test_reference.cpp test_tables.cpp test_evaluator.cpp
-          test_atmosphere_system.cpp
+          test_atmosphere_system.cpp test_async_tables.cpp
   DEPS orrery::atmosphere LABELS atmosphere TIMEOUT 120)
 target_compile_definitions(test_atmosphere PRIVATE
   ORRERY_SHARED_DATA_DIR="${ORRERY_DEFAULT_DATA_DIR}")

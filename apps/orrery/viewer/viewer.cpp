@@ -40,6 +40,8 @@ class Viewer {
         host_(engine_, host_options(o)),
         console_(host_) {
     host_.set_print([this](std::string_view s) { log(std::string(s)); });
+    // Tables rebuild in the background; the old ones render until the new are ready.
+    engine_.service<atmosphere::AtmosphereTables>().asynchronous = true;
     planet_ = scene::create_planet(engine_, o.planet);
     camera_ = CameraController({20, 10, 2e7, 0, -90, 50});
     camera_entity_ = scene::create_camera(engine_, camera_.pose());
@@ -385,6 +387,11 @@ class Viewer {
     ImGui::TextWrapped("skipped: %s", skipped.c_str());
     ImGui::TextWrapped("last recompute: %s (%.1f ms)", last_recompute_.empty() ? "none" : last_recompute_.c_str(),
                        last_recompute_ms_);
+    const auto& tables = engine_.service<atmosphere::AtmosphereTables>();
+    if (tables.recomputing()) {
+      ImGui::Text("recomputing tables (the old ones render meanwhile)");
+      ImGui::ProgressBar(static_cast<float>(tables.recompute_progress()));
+    }
     const auto& pose = camera_.pose();
     ImGui::Text("lat %.4f lon %.4f alt %.1f m", pose.lat_deg, pose.lon_deg, pose.alt_m);
     ImGui::Text("mode: %s%s", camera_.mode() == CameraMode::orbit ? "orbit" : "free flight", paused_ ? " (paused)" : "");

@@ -36,12 +36,22 @@ struct PlanetTables {
 // Engine service (engine.service<AtmosphereTables>()): per-planet table sets.
 class AtmosphereTables {
  public:
+  AtmosphereTables();
+  ~AtmosphereTables();  // waits for (cancels) rebuilds in flight
   // Host settings (before the first update): disk cache, threads, precompute quality.
   std::optional<std::filesystem::path> cache_dir;
   unsigned threads = 0;  // 0 = all cores
   int samples = 64;      // per view ray
   int transmittance_mu = 256, transmittance_h = 64, phase_size = 512;
   ProgressFn progress;
+  // Interactive hosts (the viewer): tables rebuild on a worker thread while the old ones
+  // keep rendering; they are swapped in (and listed in tables_recomputed) on the first
+  // frame after they are ready. Headless runs keep the default: a frame waits for its
+  // tables, so results are deterministic.
+  bool asynchronous = false;
+  // Progress of the rebuild in flight, in [0, 1]; false/1 when none.
+  bool recomputing() const;
+  double recompute_progress() const;
 
   const PlanetTables* find(Entity planet) const;
   std::size_t planet_count() const { return planets_.size(); }
@@ -53,7 +63,9 @@ class AtmosphereTables {
   bool spec_changed(const SceneSettings& settings) const;
 
  private:
+  struct Job;
   std::unordered_map<Entity, PlanetTables> planets_;
+  std::unordered_map<Entity, std::shared_ptr<Job>> jobs_;
   std::optional<TableSpec> last_spec_;
 };
 
