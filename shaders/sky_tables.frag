@@ -19,6 +19,14 @@ void main() {
 #else
   vec3 dir = view_ray_from_ndc(v_ndc);
 #endif
+  // Rays that never enter the atmosphere see black space (and the sun's disc): leave early,
+  // which is most of the screen in views from orbit.
+  float b_top = dot(u_camera_position, dir);
+  float c_top = dot(u_camera_position, u_camera_position) - atmosphere_top_radius_m * atmosphere_top_radius_m;
+  if (c_top > 0.0 && (b_top >= 0.0 || b_top * b_top < c_top)) {
+    out_radiance = vec4(sun_disc_radiance(dir), 1.0);
+    return;
+  }
   float r = length(u_camera_position);
   vec3 up = u_camera_position / r;
   float mu = dot(up, dir);

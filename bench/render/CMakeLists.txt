@@ -1,3 +1,5 @@
-add_executable(bench_table2 bench_table2.cpp)
-target_link_libraries(bench_table2 PRIVATE orrery::render orrery::core)
-orrery_warnings(bench_table2)
+foreach(b bench_table1 bench_table2)
+  add_executable(${b} ${b}.cpp)
+  target_link_libraries(${b} PRIVATE orrery::render orrery::core)
+  orrery_warnings(${b})
+endforeach()

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     for (auto method : {render::AtmosphereMethod::tables, render::AtmosphereMethod::raymarch_vertex,
                         render::AtmosphereMethod::raymarch_fragment}) {
       Engine engine;
-      scene::create_planet(engine, "earth");
+      scene::create_planet(engine, "earth", {true, false});  // the paper's two plain spheres
       // Outside the atmosphere, the planet filling most of the view (the paper's setting).
       scene::create_camera(engine, {30, 0, 9e6, 0, -90, 60});
       scene::set_sun_zenith_azimuth(engine, 45, 90);
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
       opt.sky_rings = n - 1;
       opt.sky_segments = n - 1;
       opt.measure_passes = true;
+      opt.force_sphere = true;
       render::Renderer r(engine, *ctx, opt);
       r.draw(width, height);  // warm-up: shader compile, buffer allocation
       double total = 0;
