@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_args.h"
 #include "orrery/core/engine.h"
 #include "orrery/core/file_util.h"
 #include "orrery/render/context.h"

@@ -1,0 +1,44 @@
+#pragma once
+// Shared options of the render benchmarks: --out DIR --frames K --width W --height H and
+// named integer extras. Exits with status 2 and a message on anything else.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+
+namespace orrery::bench {
+
+struct BenchArgs {
+  std::filesystem::path out = "bench_out";
+  int frames = 5, width = 800, height = 600;
+  std::map<std::string, int> extra;  // name (without --) -> value, defaults preset by the caller
+
+  void parse(int argc, char** argv) {
+    for (int i = 1; i < argc; i += 2) {
+      std::string a = argv[i];
+      if (i + 1 >= argc) fail("option " + a + " needs a value");
+      std::string v = argv[i + 1];
+      if (a == "--out") out = v;
+      else if (a == "--frames") frames = positive(a, v);
+      else if (a == "--width") width = positive(a, v);
+      else if (a == "--height") height = positive(a, v);
+      else if (a.rfind("--", 0) == 0 && extra.count(a.substr(2))) extra[a.substr(2)] = positive(a, v);
+      else fail("unknown option " + a);
+    }
+  }
+
+ private:
+  [[noreturn]] static void fail(const std::string& m) {
+    std::fprintf(stderr, "%s\n", m.c_str());
+    std::exit(2);
+  }
+  static int positive(const std::string& name, const std::string& v) {
+    char* end = nullptr;
+    long n = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end || n < 1 || n > 100000) fail(name + " = '" + v + "' is not an integer in [1, 100000]");
+    return static_cast<int>(n);
+  }
+};
+
+}  // namespace orrery::bench
