@@ -320,13 +320,18 @@ double HeightField::noise(int octave, double u, double v) const {
   return 1.41 * (a + sv * (b - a));
 }
 
+double HeightField::detail_scale(double lat_deg) {
+  return std::min(1.0, 2.0 * std::cos(std::min(std::abs(lat_deg), 90.0) * kPi / 180.0));
+}
+
 double HeightField::detail_m(double u0, double v0, int from, int to) const {
+  if (to < std::max(from, first_octave_)) return 0.0;
   double h = 0;
   for (int o = std::max(from, first_octave_); o <= to; ++o) {
     double s = std::ldexp(1.0, o);
     h += octave_amplitude_m(o) * noise(o, u0 * s, v0 * s);
   }
-  return h;
+  return h * detail_scale(90.0 - v0 * (180.0 / lattice_.tiles_y));
 }
 
 double HeightField::base_m(double lat_deg, double lon_deg) const {

@@ -4,6 +4,8 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include <glm/geometric.hpp>
 
@@ -51,6 +53,9 @@ struct FineVertex {
 
 struct NodeEntry {
   float f = 0;
+  float own = 0;            // own error (m), for the measured pixel error
+  float radius = 0, l = 0;  // bounding sphere radius and eye distance to it
+  glm::dvec3 centre{0.0};
   std::uint8_t split = 0, culled = 0, visited = 0;
 };
 
@@ -67,6 +72,16 @@ struct NodeGeom {
   glm::dvec3 centre;
   double radius, d, l;
 };
+
+// Where the ray from the planet centre through p meets the plane of triangle (a, b, c):
+// the coarse position of a pole node's centre, straight below or above its fine one.
+inline glm::dvec3 radial_on_plane(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                                  const glm::dvec3& c) {
+  glm::dvec3 n = glm::cross(b - a, c - a);
+  double den = glm::dot(p, n);
+  if (std::abs(den) < 1e-12 * glm::length(p) * glm::length(n)) return (a + b + c) / 3.0;
+  return p * (glm::dot(a, n) / den);
+}
 
 struct TerrainLod::Impl {
   TerrainLod& self;
@@ -89,6 +104,7 @@ struct TerrainLod::Impl {
   std::uint32_t patch_id = 0;
   bool in_patch = false;
   double occ_radius = 0;
+  double cos_half[32] = {}, sin_half[32] = {};  // half a node's latitude extent, per level
 
   explicit Impl(TerrainLod& s) : self(s) {}
 
@@ -116,6 +132,11 @@ struct TerrainLod::Impl {
     step_lat_rad = kPi / ny;
     step_lon_rad = 2 * kPi / nx;
     tiles.resize(static_cast<std::size_t>(lay.tiles_x) * lay.tiles_y);
+    for (int k = 0; k < 32 && k <= L; ++k) {
+      double half = 0.5 * std::ldexp(1.0, L - k) * step_lat_rad;
+      cos_half[k] = std::cos(half);
+      sin_half[k] = std::sin(half);
+    }
     for (int ty = 0; ty < lay.tiles_y; ++ty)
       for (int tx = 0; tx < lay.tiles_x; ++tx) {
         Tile& t = tiles[tile_index(tx, ty)];
@@ -181,6 +202,11 @@ struct TerrainLod::Impl {
         for (int ix = 0; ix < cells; ++ix) {
           int i0 = ix * s, j0 = iy * s, ci = i0 + hs, cj = j0 + hs;
           double e = std::max(dev(ci, cj, i0, j0, i0 + s, j0 + s), dev(ci, cj, i0 + s, j0, i0, j0 + s));
+          const bool npole = t.ty == 0 && j0 == 0, spole = t.ty == self.layout_.tiles_y - 1 && j0 + s == n - 1;
+          if (npole || spole) {  // pole nodes morph their centre onto the parent's triangle
+            int jr = npole ? j0 + s : j0, jp = npole ? j0 : j0 + s;
+            e = std::max(e, glm::length(P(ci, cj) - radial_on_plane(P(ci, cj), P(i0, jr), P(i0 + s, jr), P(i0, jp))));
+          }
           e = std::max({e, dev(ci, j0, i0, j0, i0 + s, j0), dev(ci, j0 + s, i0, j0 + s, i0 + s, j0 + s),
                         dev(i0, cj, i0, j0, i0, j0 + s), dev(i0 + s, cj, i0 + s, j0, i0 + s, j0 + s)});
           std::size_t idx = Tile::offset(k) + static_cast<std::size_t>(iy) * cells + ix;
@@ -190,19 +216,22 @@ struct TerrainLod::Impl {
             float lo = 1e30f, hi = -1e30f;
             for (int j = j0; j <= j0 + s; ++j)
               for (int i = i0; i <= i0 + s; ++i) {
-                float v = static_cast<float>(hf.display_m(t.h[static_cast<std::size_t>(j) * n + i]));
+                float v = t.h[static_cast<std::size_t>(j) * n + i];  // raw; displayed below
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
               }
             float b = static_cast<float>(hf.detail_bound_m(a));
-            nd.hmin = lo - b;
-            nd.hmax = hi + b;
-            if (hf.ocean()) nd.hmin = std::max(nd.hmin, 0.0f), nd.hmax = std::max(nd.hmax, 0.0f);
-            double own = vown(t, a, static_cast<float>(e), nd.hmax);
+            // Displayed bounds; over open sea (even with all detail) both are 0: flat.
+            nd.hmin = static_cast<float>(hf.display_m(lo - b));
+            nd.hmax = static_cast<float>(hf.display_m(hi + b));
+            double ds = node_detail_scale(gj0 + static_cast<std::int64_t>(j0) * step, static_cast<std::int64_t>(s) * step);
+            double own = std::max(e, vown(t, a, static_cast<float>(e), nd.hmax, ds));
             nd.own = static_cast<float>(own);
-            nd.eps = static_cast<float>(std::max(own, fac * vown(t, a + 1, static_cast<float>(e), nd.hmax)));
+            nd.eps = static_cast<float>(std::max(own, fac * vown(t, a + 1, static_cast<float>(e), nd.hmax, ds)));
           } else {
-            float own = 0, eps = 0, lo = 1e30f, hi = -1e30f;
+            // Own error: this node's centre and edge midpoints (absent or still morphing
+            // while it is a leaf) and its children's (what splitting it would add).
+            float own = static_cast<float>(e), eps = 0, lo = 1e30f, hi = -1e30f;
             for (int c = 0; c < 4; ++c) {
               std::size_t ci2 = Tile::offset(k + 1) + static_cast<std::size_t>(2 * iy + (c >> 1)) * (2 * cells) + 2 * ix + (c & 1);
               own = std::max(own, own5[ci2]);
@@ -224,11 +253,19 @@ struct TerrainLod::Impl {
   // Own deviation of vertices born at virtual level kk (>= a) below a data leaf whose own
   // 5-point deviation is e5: one noise octave plus the interpolated data's curvature,
   // which falls with the square of the node size.
-  double vown(const Tile& t, int kk, float e5, float hmax_display) const {
+  double vown(const Tile& t, int kk, float e5, float hmax_display, double detail_scale) const {
     if (kk >= self.levels_) return 0.0;  // no vertices below the deepest level
     const HeightField& hf = *self.height_;
     if (hf.ocean() && hmax_display <= 0.0f) return 0.0;  // flat sea
-    return hf.octave_amplitude_m(kk) + e5 * std::ldexp(1.0, -2 * (kk - t.a + 1));
+    // Bicubic between grid samples bends by up to ~half the leaf's deviation at the first
+    // virtual level, then falls by 4 per level (quadratic).
+    return hf.octave_amplitude_m(kk) * detail_scale + e5 * std::ldexp(0.5, -2 * (kk - t.a));
+  }
+  // Largest detail scale over rows [gj0, gj0 + s] (the equator-most latitude).
+  double node_detail_scale(std::int64_t gj0, std::int64_t s) const {
+    double la = std::abs(lat_of(gj0)), lb = std::abs(lat_of(gj0 + s));
+    double eq = (lat_of(gj0) > 0) != (lat_of(gj0 + s) > 0) ? 0.0 : std::min(la, lb);
+    return HeightField::detail_scale(eq * 180.0 / kPi);
   }
 
   double lod_factor() const { return self.lod_.min_resolution / (self.lod_.min_resolution - 1.0); }
@@ -260,8 +297,10 @@ struct TerrainLod::Impl {
       out.hmin = static_cast<float>(std::max<double>(hm - half, nd.hmin));
       out.hmax = static_cast<float>(std::min<double>(hm + half, nd.hmax));
     }
-    out.own = static_cast<float>(vown(t, k + 1, e5, nd.hmax));
-    out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 2, e5, nd.hmax)));
+    std::int64_t sk = std::int64_t(1) << (self.levels_ - k);
+    double ds = node_detail_scale((static_cast<std::int64_t>(t.ty) << self.levels_) + iy * sk, sk);
+    out.own = static_cast<float>(vown(t, k, e5, nd.hmax, ds));
+    out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 1, e5, nd.hmax, ds)));
     return out;
   }
 
@@ -273,14 +312,15 @@ struct TerrainLod::Impl {
     std::int64_t gj = (static_cast<std::int64_t>(t.ty) << L) + iy * s + s / 2;
     double lat = lat_of(gj), lon = lon_of(gi);
     double half = 0.5 * static_cast<double>(s) * step_lat_rad;
-    double clat = std::cos(lat);
-    double lat_eq = std::max(0.0, std::abs(lat) - half);
+    double clat = std::cos(lat), slat = std::sin(lat);
+    // cos of the equator-most latitude, |lat| - half, by angle subtraction (no more trig).
+    double cos_eq = std::abs(lat) <= half ? 1.0 : clat * cos_half[k] + std::abs(slat) * sin_half[k];
     double dlon = static_cast<double>(s) * step_lon_rad;
-    glm::dvec3 u(clat * std::cos(lon), clat * std::sin(lon), std::sin(lat));
+    glm::dvec3 u(clat * std::cos(lon), clat * std::sin(lon), slat);
     NodeGeom g;
     double hmid = 0.5 * (nd.hmin + nd.hmax);
     g.centre = u * (R + hmid);
-    double theta = 0.505 * std::sqrt(4 * half * half + dlon * dlon * std::cos(lat_eq) * std::cos(lat_eq));
+    double theta = 0.505 * std::sqrt(4 * half * half + dlon * dlon * cos_eq * cos_eq);
     g.radius = (R + nd.hmax) * theta + 0.5 * (nd.hmax - nd.hmin) + 1e-3;
     // Edge length: the square root of the node's area, so the thin wedges that meet at a
     // pole count as the small blocks they are instead of refining 24 x 2^k of them.
@@ -330,6 +370,10 @@ struct TerrainLod::Impl {
       NodeGeom g = geom(tile, k, ix, iy, nd);
       e->f = static_cast<float>(f_of(nd, g));
       e->culled = frustum_culled(g);
+      e->own = nd.own;
+      e->radius = static_cast<float>(g.radius);
+      e->l = static_cast<float>(g.l);
+      e->centre = g.centre;
     }
     return *e;
   }
@@ -453,7 +497,7 @@ struct TerrainLod::Impl {
                     const VertexRef* c = nullptr) {
     VertexRef v = vref(gi, gj);
     if (v.key == a.key) return a;  // collapsed pole edge
-    glm::dvec3 coarse = c ? (a.pos + b.pos + c->pos) / 3.0 : 0.5 * (a.pos + b.pos);
+    glm::dvec3 coarse = c ? radial_on_plane(v.pos, a.pos, b.pos, c->pos) : 0.5 * (a.pos + b.pos);
     v.pos = coarse + m * (v.pos - coarse);
     glm::vec3 cn = c ? (a.normal + b.normal + c->normal) / 3.0f : 0.5f * (a.normal + b.normal);
     glm::vec3 nn = cn + static_cast<float>(m) * (v.normal - cn);
@@ -507,8 +551,12 @@ struct TerrainLod::Impl {
     const Tile& t = tiles[tile];
     std::int64_t s = std::int64_t(1) << (L - k), hs = s / 2;
     std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s, gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
-    NodeData nd = node_data(tile, k, ix, iy);
-    NodeGeom g = geom(tile, k, ix, iy, nd);
+    NodeData nd;
+    nd.own = en.own;
+    NodeGeom g;
+    g.centre = en.centre;
+    g.radius = en.radius;
+    g.l = en.l;
     bool opened = false;
     // Float precision: |position| <= 50 l keeps rounding below ~0.01 px (see terrain_mesh.h).
     if (!in_patch && (!en.split || g.radius <= std::max(self.lod_.patch_min_radius_m, 50.0 * g.l))) {
@@ -598,6 +646,9 @@ struct TerrainLod::Impl {
         }
       VertexRef fine_c = vref(C.gi, C.gj);
       err = std::max(err, P * glm::length(fine_c.pos - C.pos) / g.l);
+      if (err > self.stats_.max_pixel_error && std::getenv("ORRERY_TERRAIN_DEBUG"))
+        std::fprintf(stderr, "worst leaf: tile %d level %d f %.3f own %.3g eps %.3g l %.4g err %.3f own_px %.3f\n", tile, k,
+                     en.f, nd.own, nd.eps, g.l, err, P * nd.own / g.l);
       self.stats_.max_pixel_error = std::max(self.stats_.max_pixel_error, err);
     }
     if (opened) end_patch();

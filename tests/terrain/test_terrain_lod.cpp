@@ -90,7 +90,8 @@ TEST(TerrainLod, TriangleCountFallsWithDistance) {
   TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
   // (a) The whole planet from further and further away.
   std::vector<std::uint64_t> tri;
-  for (double alt : {1e6, 3e6, 1e7, 3e7, 1e8, 3e8}) {
+  // From 1e7 m on the whole disc is in view (fov 60 deg), so only distance changes.
+  for (double alt : {1e7, 2e7, 3e7, 1e8, 3e8}) {
     LodCamera cam;
     cam.position_m = geo::position_from_lat_lon_alt(geo::deg_to_rad(46.55), geo::deg_to_rad(7.98), alt, e.pt.radius_m);
     cam.orientation = geo::look_rotation(-cam.position_m, glm::dvec3(0, 0, 1));
@@ -100,7 +101,7 @@ TEST(TerrainLod, TriangleCountFallsWithDistance) {
   }
   // Far away the sphere's tessellation is fixed; only the visible cap still grows a little.
   for (std::size_t i = 1; i < tri.size(); ++i) EXPECT_LE(tri[i], tri[i - 1] * 115 / 100) << "altitude step " << i;
-  EXPECT_GT(tri.front() * 2, 3 * tri.back());
+  EXPECT_GT(tri.front(), 3 * tri.back());
   // (b) A fixed 20 km region of the Alps seen from 2, 8, 32, 128 km along one direction.
   const glm::dvec3 target = geo::position_from_lat_lon_alt(geo::deg_to_rad(46.55), geo::deg_to_rad(7.98), 2500, e.pt.radius_m);
   const glm::dvec3 back = glm::normalize(glm::normalize(target) + geo::direction_from_heading_pitch(target, 0.5, 0.0));

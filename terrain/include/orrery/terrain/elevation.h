@@ -90,6 +90,9 @@ class HeightField {
   const GeoGrid* grid() const { return grid_.get(); }
   int first_detail_octave() const { return first_octave_; }
   double octave_amplitude_m(int octave) const;  // 0 below the first detail octave
+  // Detail fades poleward of 60 degrees with the lattice cells' width (cos lat), so the
+  // noise's slope stays bounded where the lat/lon cells pinch together at a pole.
+  static double detail_scale(double lat_deg);
   // Upper bound of |sum of detail octaves >= octave| (for bounding boxes).
   double detail_bound_m(int octave) const;
   // Lattice level whose cell (node) size is about wavelength_m at the equator.
