@@ -47,7 +47,7 @@ void check_spec(const TableSpec& spec) {
       (s.scattering_v % 2 != 0 || s.scattering_v < 4))
     throw Error("atmosphere tables: the improved mapping needs an even view size >= 4 (got " +
                 std::to_string(s.scattering_v) + ")");
-  if (spec.samples < 2 || spec.samples > 1 << 16 || spec.transmittance_samples < 2 ||
+  if (spec.samples < 1 || spec.samples > 1 << 16 || spec.transmittance_samples < 2 ||
       spec.transmittance_samples > 1 << 16)
     throw Error("atmosphere tables: sample counts must be in [2, 65536]");
 }

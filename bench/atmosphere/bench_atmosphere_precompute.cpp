@@ -6,6 +6,7 @@
 //                               [--rows N] [--quick] [--only SIZE SAMPLES]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -57,6 +58,7 @@ struct Result {
   std::string parameterisation;
   int size, samples;
   double transmittance_ms, scattering_ms, total_ms;
+  double cpu_ms;  // process CPU time of the fastest build (all threads together)
   double mean_err, p95_err, max_err;
   double mean_err_uniform;  // the same views with altitudes uniform in [100 m, top]
 };
@@ -88,15 +90,22 @@ Result run(const AtmosphereParameters& p, const std::vector<Row>& rows,
   spec.samples = samples;
   spec.transmittance_samples = std::clamp(samples, 32, 128);
   using clock = std::chrono::steady_clock;
-  double best_t = 1e30, best_s = 1e30;
+  double best_t = 1e30, best_s = 1e30, best_cpu = 1e30;
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  };
   TableSet set;
   int reps = size <= 32 ? 7 : (size <= 64 ? 3 : 1);
   for (int rep = 0; rep < reps; ++rep) {
+    double c0 = cpu_now();
     auto t0 = clock::now();
     auto trans = build_transmittance(p, spec);
     auto t1 = clock::now();
     auto scat = build_scattering(p, spec, trans);
     auto t2 = clock::now();
+    best_cpu = std::min(best_cpu, cpu_now() - c0);
     best_t = std::min(best_t, std::chrono::duration<double, std::milli>(t1 - t0).count());
     best_s = std::min(best_s, std::chrono::duration<double, std::milli>(t2 - t1).count());
     if (rep == 0) {
@@ -109,8 +118,8 @@ Result run(const AtmosphereParameters& p, const std::vector<Row>& rows,
   }
   Evaluator ev(set);
   Errors e = errors_of(ev, rows), eu = errors_of(ev, rows_uniform);
-  return {to_string(pm), size, samples, best_t, best_s, best_t + best_s, e.mean, e.p95, e.max,
-          eu.mean};
+  return {to_string(pm), size, samples, best_t, best_s, best_t + best_s, best_cpu, e.mean, e.p95,
+          e.max, eu.mean};
 }
 
 }  // namespace
@@ -143,18 +152,20 @@ int main(int argc, char** argv) {
   auto rows = make_rows(p, row_count, 2.0);
   auto rows_uniform = make_rows(p, row_count, 1.0);
 
-  // Sizes at 64 samples; sample counts at 128^3; the 32^3 preview at low counts.
+  // Every size at 16/32/64 samples per ray; the full sample sweep 16..1024 at 64^3 and up
+  // to 256 at 128^3.
   std::vector<std::pair<int, int>> grid;
   std::vector<int> sizes = quick ? std::vector<int>{32, 64} : std::vector<int>{32, 64, 128, 256};
-  std::vector<int> counts = quick ? std::vector<int>{16, 64}
-                                  : std::vector<int>{16, 32, 64, 128, 256, 512, 1024};
+  auto add = [&](int size, int samples) {
+    if (std::find(grid.begin(), grid.end(), std::make_pair(size, samples)) == grid.end())
+      grid.push_back({size, samples});
+  };
   for (int s : sizes)
-    for (int n : {16, 32, 64})
-      grid.push_back({s, n});
-  for (int n : counts)
-    if (std::find(grid.begin(), grid.end(), std::make_pair(quick ? 64 : 128, n)) == grid.end())
-      grid.push_back({quick ? 64 : 128, n});
-  if (!quick) grid.push_back({256, 256});
+    for (int n : {16, 32, 64}) add(s, n);
+  if (!quick) {
+    for (int n : {128, 256, 512, 1024}) add(64, n);
+    for (int n : {128, 256}) add(128, n);
+  }
   std::sort(grid.begin(), grid.end());
   if (only_size > 0) {
     grid = {{only_size, only_samples}};
@@ -165,8 +176,8 @@ int main(int argc, char** argv) {
   for (Parameterisation pm : {Parameterisation::paper, Parameterisation::improved}) {
     for (auto [size, samples] : grid) {
       Result r = run(p, rows, rows_uniform, pm, size, samples);
-      std::fprintf(stderr, "%-8s %4d^3 %5d samples: %9.1f ms (T %.1f ms), mean err %.4f %%, p95 %.4f %%, uniform-h mean %.4f %%\n",
-                   r.parameterisation.c_str(), r.size, r.samples, r.total_ms, r.transmittance_ms,
+      std::fprintf(stderr, "%-8s %4d^3 %5d samples: %9.1f ms (T %.1f ms, CPU %.1f ms), mean err %.4f %%, p95 %.4f %%, uniform-h mean %.4f %%\n",
+                   r.parameterisation.c_str(), r.size, r.samples, r.total_ms, r.transmittance_ms, r.cpu_ms,
                    100 * r.mean_err, 100 * r.p95_err, 100 * r.mean_err_uniform);
       results.push_back(r);
     }
@@ -174,26 +185,26 @@ int main(int argc, char** argv) {
 
   {
     std::ofstream csv(out / "atmosphere_precompute.csv");
-    csv << "parameterisation,size,samples,transmittance_ms,scattering_ms,total_ms,mean_rel_err,"
+    csv << "parameterisation,size,samples,transmittance_ms,scattering_ms,total_ms,cpu_ms,mean_rel_err,"
            "p95_rel_err,max_rel_err,mean_rel_err_uniform_altitude\n";
     for (const auto& r : results) {
       char buf[256];
-      std::snprintf(buf, sizeof buf, "%s,%d,%d,%.3f,%.3f,%.3f,%.6g,%.6g,%.6g,%.6g\n",
+      std::snprintf(buf, sizeof buf, "%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%.6g,%.6g,%.6g,%.6g\n",
                     r.parameterisation.c_str(), r.size, r.samples, r.transmittance_ms,
-                    r.scattering_ms, r.total_ms, r.mean_err, r.p95_err, r.max_err,
+                    r.scattering_ms, r.total_ms, r.cpu_ms, r.mean_err, r.p95_err, r.max_err,
                     r.mean_err_uniform);
       csv << buf;
     }
   }
   {
     std::ofstream md(out / "atmosphere_precompute.md");
-    md << "| parameterisation | table | samples/ray | precompute ms (transmittance) | mean rel. err | "
+    md << "| parameterisation | table | samples/ray | precompute wall ms (of it transmittance) | CPU ms | mean rel. err | "
           "p95 rel. err | max rel. err | mean rel. err, uniform altitude |\n"
-          "|---|---|---|---|---|---|---|---|\n";
+          "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : results) {
       char buf[256];
-      std::snprintf(buf, sizeof buf, "| %s | %d^3 | %d | %.1f (%.1f) | %.3f %% | %.3f %% | %.2f %% | %.3f %% |\n",
-                    r.parameterisation.c_str(), r.size, r.samples, r.total_ms, r.transmittance_ms,
+      std::snprintf(buf, sizeof buf, "| %s | %d^3 | %d | %.1f (%.1f) | %.1f | %.3f %% | %.3f %% | %.2f %% | %.3f %% |\n",
+                    r.parameterisation.c_str(), r.size, r.samples, r.total_ms, r.transmittance_ms, r.cpu_ms,
                     100 * r.mean_err, 100 * r.p95_err, 100 * r.max_err,
                     100 * r.mean_err_uniform);
       md << buf;
