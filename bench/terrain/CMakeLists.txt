@@ -1,3 +1,6 @@
 add_executable(bench_terrain_lod bench_terrain_lod.cpp)
 target_link_libraries(bench_terrain_lod PRIVATE orrery::terrain orrery::core)
 orrery_warnings(bench_terrain_lod)
+add_executable(terrain_preview terrain_preview.cpp)
+target_link_libraries(terrain_preview PRIVATE orrery::terrain orrery::core)
+orrery_warnings(terrain_preview)

@@ -11,6 +11,7 @@
 #include "orrery/core/data_path.h"
 #include "orrery/core/geo.h"
 #include "orrery/terrain/planet_terrain.h"
+#include "soft_raster.h"
 
 using namespace orrery;
 using namespace orrery::terrain;
@@ -230,4 +231,49 @@ TEST(TerrainLod, FarAwayIsASphereAndErrorIsReported) {
   EXPECT_GT(near.max_pixel_error, 0.0);
   EXPECT_LT(near.max_pixel_error, 5.0);
   EXPECT_GT(near.tiles_culled, 0);
+}
+
+TEST(TerrainLod, NoMagentaInsideTheSilhouette) {
+  // CPU stand-in for the GL render test: rasterise the culled mesh over magenta; every
+  // pixel whose ray hits a sphere just below sea level must be covered by terrain.
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  const int W = 320, H = 180;
+  struct View {
+    double lat, lon, alt, heading, pitch;
+  };
+  for (View v : {View{46.55, 7.98, 2e7, 0, -90}, View{30, 80, 5e6, 0, -70}, View{46, 8, 400e3, 0, -25},
+                 View{-60, 120, 100e3, 45, -10}, View{89.0, 40, 30e3, 180, -20}}) {
+    LodCamera cam = e.camera(v.lat, v.lon, v.alt, v.heading, v.pitch);
+    cam.viewport_width_px = W;
+    cam.viewport_height_px = H;
+    TerrainMesh m;
+    tree.update(cam, m);
+    auto img = orrery::terrain::testing::rasterise(m, cam, W, H);
+    const double ty = std::tan(geo::deg_to_rad(cam.fov_y_deg) / 2);
+    glm::dvec3 right = cam.orientation * glm::dvec3(1, 0, 0), up = cam.orientation * glm::dvec3(0, 1, 0),
+               fwd = cam.orientation * glm::dvec3(0, 0, -1);
+    // The mesh may sag inside the sphere by the pixel tolerance: test a sphere two
+    // pixels lower (in metres at the camera's distance).
+    const double P = H / (2 * ty), dist = glm::length(cam.position_m) - e.pt.radius_m;
+    (void)dist;
+    const double inner = e.pt.radius_m - std::max(2.0 * dist / P, 100.0);
+    int inside = 0, magenta = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        double px = (x + 0.5 - W / 2.0) / (H / 2.0) * ty, py = -(y + 0.5 - H / 2.0) / (H / 2.0) * ty;
+        glm::dvec3 d = glm::normalize(fwd + px * right + py * up);
+        double b = glm::dot(cam.position_m, d), c0 = glm::dot(cam.position_m, cam.position_m);
+        double c = c0 - inner * inner;
+        if (b * b - c <= 0 || -b - std::sqrt(b * b - c) <= 0) continue;
+        double t = -b - std::sqrt(b * b - c);  // same margin at the hit's own distance
+        double r2 = e.pt.radius_m - std::max(2.0 * t / P, 100.0);
+        c = c0 - r2 * r2;
+        if (b * b - c <= 0 || -b - std::sqrt(b * b - c) <= 0) continue;
+        ++inside;
+        magenta += img.background(x, y);
+      }
+    EXPECT_GT(inside, 100);
+    EXPECT_EQ(magenta, 0) << "holes inside the silhouette at lat " << v.lat << " alt " << v.alt;
+  }
 }
