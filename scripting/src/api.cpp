@@ -15,6 +15,8 @@
 #include "orrery/core/image.h"
 #include "orrery/render/renderer.h"
 #include "orrery/render/scene.h"
+#include "orrery/terrain/gltf_export.h"
+#include "orrery/terrain/terrain_system.h"
 
 namespace orrery::scripting {
 
@@ -33,7 +35,8 @@ Property pose_property(const char* name, const char* unit, double lo, double hi,
   p.max = hi;
   p.doc = doc;
   p.get = [](lua_State* L, Entity e) {
-    lua_pushnumber(L, scene::camera_pose(engine_of(L), e).*Field);
+    double v = scene::camera_pose(engine_of(L), e).*Field;
+    lua_pushnumber(L, std::fabs(v) < 1e-9 ? 0.0 : v);  // no -1e-14 noise from the round trip
   };
   p.set = [](lua_State* L, Entity e, int idx) {
     Engine& engine = engine_of(L);
@@ -343,6 +346,36 @@ ObjectType make_planet_type() {
   return t;
 }
 
+// The planet's TerrainComponent, created from its preset on first write.
+const terrain::TerrainComponent& terrain_of(Engine& engine, Entity planet) {
+  Registry& reg = engine.registry();
+  if (!reg.has<terrain::TerrainComponent>(planet))
+    reg.emplace<terrain::TerrainComponent>(planet, terrain::terrain_preset(reg.get<Planet>(planet).preset));
+  return reg.get<terrain::TerrainComponent>(planet);
+}
+
+template <class Fn>
+void patch_terrain(Engine& engine, Entity planet, Fn&& fn) {
+  terrain_of(engine, planet);
+  engine.registry().patch<terrain::TerrainComponent>(planet, std::forward<Fn>(fn));
+}
+
+template <std::string terrain::TerrainSources::*Field>
+Property terrain_string(const char* name, const char* doc) {
+  Property p;
+  p.name = name;
+  p.type = PropType::string;
+  p.doc = doc;
+  p.get = [](lua_State* L, Entity e) {
+    lua_pushstring(L, (terrain_of(engine_of(L), e).sources.*Field).c_str());
+  };
+  p.set = [](lua_State* L, Entity e, int idx) {
+    std::string v = lua_tostring(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& t) { t.sources.*Field = v; });
+  };
+  return p;
+}
+
 ObjectType make_terrain_type() {
   ObjectType t;
   t.name = "terrain";
@@ -352,17 +385,37 @@ ObjectType make_terrain_type() {
   pe.unit = "px";
   pe.min = 0.05;
   pe.max = 100;
-  pe.doc = "screen-space error of the LOD (scene-wide setting)";
-  pe.get = [](lua_State* L, Entity) { lua_pushnumber(L, engine_of(L).settings().terrain_pixel_error); };
-  pe.set = [](lua_State* L, Entity, int idx) {
-    double v = lua_tonumber(L, idx);
-    engine_of(L).patch_settings([&](SceneSettings& s) { s.terrain_pixel_error = v; });
+  pe.doc = "screen-space error of the LOD (default: orrery.settings.terrain_pixel_error)";
+  pe.get = [](lua_State* L, Entity e) {
+    double v = terrain_of(engine_of(L), e).lod.pixel_error;
+    lua_pushnumber(L, v >= 0 ? v : engine_of(L).settings().terrain_pixel_error);
   };
-  t.properties = {pe};
+  pe.set = [](lua_State* L, Entity e, int idx) {
+    double v = lua_tonumber(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& c) { c.lod.pixel_error = v; });
+  };
+  Property detail;
+  detail.name = "procedural_detail";
+  detail.type = PropType::boolean;
+  detail.doc = "fBm detail below the data's resolution";
+  detail.get = [](lua_State* L, Entity e) {
+    lua_pushboolean(L, terrain_of(engine_of(L), e).sources.procedural_detail);
+  };
+  detail.set = [](lua_State* L, Entity e, int idx) {
+    bool v = lua_toboolean(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& c) { c.sources.procedural_detail = v; });
+  };
+  t.properties = {
+      terrain_string<&terrain::TerrainSources::dem_path>(
+          "elevation", "elevation source: a DEM file (.png, .img, .cdf/.nc); \"\" = the preset's data"),
+      terrain_string<&terrain::TerrainSources::albedo_path>(
+          "colour", "colour source: an RGB image; \"\" = the preset's colour map"),
+      pe, detail};
   t.methods = {{"export_gltf",
                 "terrain:export_gltf{lat_deg =, lon_deg =, size_m =, spacing_m = or pixel_error =, "
                 "skirts = false, out = \"patch.glb\"}",
-                "writes a terrain patch as binary glTF (same options as orrery export-gltf)"}};
+                "writes a terrain patch as binary glTF (same options as orrery export-gltf)"},
+               {"set", "terrain:set{field = value, ...}", "writes several fields"}};
   return t;
 }
 
@@ -416,9 +469,57 @@ int entity_destroy(lua_State* L) {
 }
 
 int terrain_export_gltf(lua_State* L) {
-  check_handle(L, 1, terrain_type(), "terrain:export_gltf: self");
-  // TODO(terrain): bind terrain::export_gltf once terrain/ publishes it.
-  lua::raise(L, "terrain:export_gltf: the terrain module has no glTF exporter in this build yet");
+  ScriptHost::Impl& h = host_of(L);
+  Handle& self = check_handle(L, 1, terrain_type(), "terrain:export_gltf: self");
+  if (!lua_istable(L, 2))
+    lua::raise(L, "terrain:export_gltf: expected {lat_deg =, lon_deg =, size_m =, spacing_m = or pixel_error =, "
+                  "skirts =, out =}");
+  terrain::GltfExportOptions o;
+  o.sources = terrain_of(h.engine, self.entity).sources;
+  struct Num {
+    const char* name;
+    double* field;
+    double lo, hi;
+  };
+  const Num nums[] = {{"lat_deg", &o.lat_deg, -90, 90},         {"lon_deg", &o.lon_deg, -360, 360},
+                      {"size_m", &o.size_m, 1, 1e7},            {"spacing_m", &o.spacing_m, 0, 1e6},
+                      {"pixel_error", &o.pixel_error, 0, 1000}};
+  for (const auto& key : lua::string_keys(L, 2)) {
+    bool known = key == "skirts" || key == "out";
+    for (const auto& n : nums) known = known || key == n.name;
+    if (!known)
+      lua::raise(L, "terrain:export_gltf: unknown option '" + key +
+                        "'; options: lat_deg, lon_deg, size_m, spacing_m, pixel_error, skirts, out");
+  }
+  for (const auto& n : nums) {
+    if (lua_getfield(L, 2, n.name) != LUA_TNIL) {
+      std::string what = std::string("terrain:export_gltf: ") + n.name;
+      double v = lua::check_finite(L, -1, what.c_str());
+      if (v < n.lo || v > n.hi)
+        lua::raise(L, what + " = " + lua::format_number(v) + " is outside [" + lua::format_number(n.lo) + ", " +
+                          lua::format_number(n.hi) + "]");
+      *n.field = v;
+    }
+    lua_pop(L, 1);
+  }
+  if (o.spacing_m > 0 && o.pixel_error > 0)
+    lua::raise(L, "terrain:export_gltf: give spacing_m or pixel_error, not both");
+  if (lua_getfield(L, 2, "skirts") != LUA_TNIL) {
+    if (!lua_isboolean(L, -1)) lua::raise(L, "terrain:export_gltf: skirts must be true or false");
+    o.skirts = lua_toboolean(L, -1);
+  }
+  lua_pop(L, 1);
+  std::string out = "patch.glb";
+  if (lua_getfield(L, 2, "out") != LUA_TNIL) out = lua::check_string(L, -1, "terrain:export_gltf: out");
+  lua_pop(L, 1);
+  o.out = h.output_path(out, "terrain:export_gltf: out");
+  terrain::validate(o);
+  {
+    BudgetPause pause(h);
+    terrain::export_gltf(o, h.engine.data_path());
+  }
+  lua_pushstring(L, o.out.string().c_str());
+  return 1;
 }
 
 // --- functions --------------------------------------------------------------------------
@@ -559,7 +660,8 @@ int api_sun(lua_State* L) {
     lua_pop(L, 1);
     bool has_angles = false;
     for (const char* k : {"zenith_deg", "azimuth_deg"}) {
-      has_angles = has_angles || lua_getfield(L, 1, k) != LUA_TNIL;
+      bool present = lua_getfield(L, 1, k) != LUA_TNIL;
+      has_angles = has_angles || present;
       lua_pop(L, 1);
     }
     if (has_dir && has_angles)
@@ -841,6 +943,50 @@ int internal_traceback(lua_State* L) {
   return 1;
 }
 
+// internal.resume(task, tasks, by_co): resumes task.co once; removes the task from both
+// tables when it ends or fails; a failure raises its message with the task's traceback.
+int internal_resume(lua_State* L) {
+  lua_getfield(L, 1, "co");
+  lua_State* co = lua_tothread(L, -1);
+  if (!co) return 0;
+  int nres = 0;
+  int status = lua_resume(co, L, 0, &nres);
+  if (status == LUA_YIELD) {
+    lua_pop(co, nres);
+    return 0;
+  }
+  std::string error;
+  if (status != LUA_OK) {
+    const char* m = lua_tostring(co, -1);
+    luaL_traceback(L, co, m ? m : "(error object is not a string)", 0);
+    error = lua_tostring(L, -1);
+    lua_pop(L, 1);
+  }
+  // Remove: by_co[co] = nil; table.remove(tasks, i) for the task.
+  lua_pushvalue(L, 4);
+  lua_pushnil(L);
+  lua_rawset(L, 3);
+  lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L, 2));
+  for (lua_Integer i = 1; i <= n; ++i) {
+    lua_rawgeti(L, 2, i);
+    bool same = lua_rawequal(L, -1, 1);
+    lua_pop(L, 1);
+    if (!same) continue;
+    for (lua_Integer j = i; j < n; ++j) {
+      lua_rawgeti(L, 2, j + 1);
+      lua_rawseti(L, 2, j);
+    }
+    lua_pushnil(L);
+    lua_rawseti(L, 2, n);
+    break;
+  }
+  if (!error.empty()) {
+    lua_pushlstring(L, error.data(), error.size());
+    lua_error(L);
+  }
+  return 0;
+}
+
 int internal_methods(lua_State* L) {
   std::string name = luaL_checkstring(L, 1);
   for (const ObjectType* t : {&planet_type(), &camera_type(), &sun_type(), &settings_type(), &terrain_type()})
@@ -922,6 +1068,7 @@ void install_api(ScriptHost::Impl& h) {
       {"raise", internal_raise},
       {"traceback", internal_traceback},
       {"methods", internal_methods},
+      {"resume", internal_resume},
       {"fps", internal_fps},
       {"camera_pose_fields", [](lua_State* s) -> int {
          lua_newtable(s);

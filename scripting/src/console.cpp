@@ -165,6 +165,7 @@ std::string Console::submit(const std::string& line_in) {
     }
   }
   lua_settop(L, base);
+  h.end_run();
   return out;
 }
 
@@ -199,6 +200,7 @@ Console::Completion Console::complete(const std::string& line) const {
   lua_pushcfunction(L, collect_names);
   lua_pushlightuserdata(L, &q);
   if (lua_pcall(L, 1, 0, 0) != LUA_OK) q.names.clear();
+  host_.impl().end_run();
   lua_settop(L, top);
 
   std::vector<std::string> matches;

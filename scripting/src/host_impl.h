@@ -39,6 +39,7 @@ struct ScriptHost::Impl {
   int prelude_ref = LUA_NOREF;  // table of the prelude's host entry points
 
   void begin_run();
+  void end_run();
   // Calls the function on top of the stack with nargs under the traceback handler.
   RunResult call(int nargs);
   RunResult load_file(const std::filesystem::path& file);  // pushes the chunk on success

@@ -22,21 +22,9 @@ local function check_seconds(v, what)
   return v
 end
 
-local function remove_task(t)
-  by_co[t.co] = nil
-  for i = #tasks, 1, -1 do
-    if tasks[i] == t then table.remove(tasks, i) end
-  end
-end
-
-local function resume(t)
-  local ok, err = coroutine.resume(t.co)
-  if not ok then
-    remove_task(t)
-    error(internal.traceback(t.co, tostring(err)), 0)
-  end
-  if coroutine.status(t.co) == "dead" then remove_task(t) end
-end
+-- In C, so that removing a finished or failed task cannot be cut short by the budget
+-- hook (it fires only between Lua instructions).
+local function resume(t) internal.resume(t, tasks, by_co) end
 
 local function resume_ready()
   local now = sim_time()

@@ -133,8 +133,7 @@ int handle_index(lua_State* L) {
   lua_getfield(L, -1, "__methods");
   lua_pushvalue(L, 2);
   if (lua_rawget(L, -2) != LUA_TNIL) return 1;
-  lua::raise(L, h->type->name + " has no field " + lua::repr(L, 2) +
-                    "; fields: " + near_names(h->type->field_names()));
+  lua::raise(L, h->type->name + " has no field '" + key + "'; fields: " + near_names(h->type->field_names()));
 }
 
 int handle_newindex(lua_State* L) {
@@ -143,8 +142,7 @@ int handle_newindex(lua_State* L) {
   std::string key = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : "";
   const Property* p = h->type->find(key);
   if (!p)
-    lua::raise(L, h->type->name + " has no field " + lua::repr(L, 2) +
-                      "; fields: " + near_names(h->type->field_names()));
+    lua::raise(L, h->type->name + " has no field '" + key + "'; fields: " + near_names(h->type->field_names()));
   validate(L, h->type->name, *p, 3);
   p->set(L, h->entity, 3);
   return 0;

@@ -58,8 +58,11 @@ void budget_hook(lua_State* L, lua_Debug*) {
                     lua::format_number(h.options.budget_s) + " s (change it with --budget-s)";
     }
   }
-  // Sticky: a script that catches the error with pcall is stopped again right away.
+  // Sticky: a script that catches the error with pcall is stopped again at its very next
+  // instruction (count 1), so no pcall loop can swallow it.
   if (!h.tripped.empty()) {
+    lua_sethook(L, budget_hook, LUA_MASKCOUNT, 1);
+    if (h.L != L) lua_sethook(h.L, budget_hook, LUA_MASKCOUNT, 1);
     std::string msg = h.tripped + " (" + lua::where(L) + ")";
     lua_pushlstring(L, msg.data(), msg.size());
     lua_error(L);
@@ -105,6 +108,7 @@ int sandboxed_print(lua_State* L) {
 // load() that only accepts text chunks, whatever mode the caller asks for.
 int sandboxed_load(lua_State* L) {
   int n = lua_gettop(L);
+  lua_settop(L, 4);  // chunk, chunkname, mode, env (nil when absent)
   lua_pushvalue(L, lua_upvalueindex(1));
   lua_pushvalue(L, 1);
   lua_pushvalue(L, 2);
@@ -187,6 +191,7 @@ ScriptHost::Impl::~Impl() {
 }
 
 void ScriptHost::Impl::begin_run() {
+  if (!tripped.empty()) lua_sethook(L, budget_hook, LUA_MASKCOUNT, kHookEvery);
   interrupt_requested.store(false);
   tripped.clear();
   instructions = 0;
@@ -207,7 +212,14 @@ RunResult ScriptHost::Impl::call(int nargs) {
     lua_pop(L, 1);
   }
   lua_remove(L, func);
+  end_run();
   return r;
+}
+
+void ScriptHost::Impl::end_run() {
+  // The budget is sticky only within a run: nothing may trip outside a protected call.
+  if (!tripped.empty()) lua_sethook(L, budget_hook, LUA_MASKCOUNT, kHookEvery);
+  tripped.clear();
 }
 
 RunResult ScriptHost::Impl::load_file(const fs::path& file) {
@@ -334,6 +346,7 @@ bool ScriptHost::has_tasks() {
   lua_rawgeti(L, LUA_REGISTRYINDEX, impl_->prelude_ref);
   lua_getfield(L, -1, "task_count");
   lua_remove(L, -2);
+  impl_->end_run();
   lua_call(L, 0, 1);  // task_count cannot fail
   bool any = lua_tointeger(L, -1) > 0;
   lua_pop(L, 1);

@@ -77,6 +77,7 @@ void on_line(char* line) {
   std::free(line);
   if (!s.empty()) add_history(s.c_str());
   std::string out = g_term->console->submit(s);
+  g_sigint = 0;  // a Ctrl-C during the script stopped it; it is not for the prompt
   write_out(out);
   rl_callback_handler_remove();
   rl_callback_handler_install(g_term->console->prompt(), on_line);
@@ -97,29 +98,24 @@ int terminal_loop(Console& console) {
   write_out("orrery console: help() lists the API, Tab completes, Ctrl-D exits\n");
   rl_callback_handler_install(console.prompt(), on_line);
   while (!term.eof) {
+    if (g_sigint) {
+      // Ctrl-C at the prompt: drop the line and any unfinished chunk.
+      g_sigint = 0;
+      console.reset();
+      rl_replace_line("", 0);
+      write_out("^C\n");
+      rl_callback_handler_remove();
+      rl_callback_handler_install(console.prompt(), on_line);
+    }
     fd_set fds;
     FD_ZERO(&fds);
     FD_SET(STDIN_FILENO, &fds);
     int r = select(STDIN_FILENO + 1, &fds, nullptr, nullptr, nullptr);
     if (r < 0) {
-      if (errno == EINTR && g_sigint) {
-        // Ctrl-C at the prompt: drop the line and any unfinished chunk.
-        g_sigint = 0;
-        console.reset();
-        rl_replace_line("", 0);
-        write_out("^C\n");
-        rl_callback_handler_remove();
-        rl_callback_handler_install(console.prompt(), on_line);
-        continue;
-      }
       if (errno == EINTR) continue;
       break;
     }
-    g_sigint = 0;
     rl_callback_read_char();
-    if (g_sigint) {  // Ctrl-C while a script ran: it has stopped; show a fresh prompt
-      g_sigint = 0;
-    }
   }
   rl_callback_handler_remove();
   write_out("\n");

@@ -54,10 +54,14 @@ expect("20")
 expect("30")
 expect("> ")
 
-send("=orrery.sta\t")        # completes to orrery.stats
-expect("stats")
+send("=orrery.settings.expo\t")   # completes to orrery.settings.exposure
+time.sleep(0.3)
 send("\r")
-expect("function")
+expect("10.0")                      # the exposure's value: the name was completed
+expect("> ")
+send("=orrery.s\t\t")              # ambiguous: a second Tab lists the candidates
+expect("spawn")
+send("\x15=1\r")                   # Ctrl-U clears the line
 expect("> ")
 
 send("while true do end\r")   # runaway script: Ctrl-C stops it, back to the prompt

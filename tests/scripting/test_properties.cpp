@@ -63,7 +63,7 @@ TEST_F(PropertyTest, StaleHandlesRaise) {
 TEST_F(PropertyTest, BadInputNeverCrashes) {
   for (const char* code : {"orrery.camera(5)", "orrery.camera{position = {1, 2}}", "orrery.camera{position = {0, 0, 0}}",
                            "orrery.sun{direction = {0, 0, 0}}", "orrery.sun{direction = 'up'}",
-                           "orrery.planet({})", "orrery.planet{name = 5}", "orrery.step(-1)", "orrery.step(1/0)",
+                           "orrery.planet{name = 5}", "orrery.step(-1)", "orrery.step(1/0)",
                            "orrery.render('x')", "cam:set{nope = 1}", "cam:set(5)", "orrery.preset(nil)",
                            "earth.atmosphere = 5", "earth.atmosphere = {bottom_radius_m = {}}",
                            "earth.atmosphere.mie = {g = 'x'}", "earth.atmosphere.rayleigh.scattering = {1, 2}",

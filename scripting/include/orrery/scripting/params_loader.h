@@ -1,7 +1,7 @@
 #pragma once
 // Loads atmosphere parameter files (Lua tables, schema in docs/atmosphere.md) in a
 // sandboxed Lua state (no io, os, package, require, load, dofile). Errors are
-// orrery::Error with file:line: "atmosphere.mie.g = 1.2 is outside [-0.999, 0.999] 1
+// orrery::Error with file:line: "atmosphere.mie.g = 1.2 is outside [-0.999, 0.999]
 // (scripts/mars.lua:12)".
 #include <filesystem>
 #include <string>

@@ -1,0 +1,74 @@
+-- The API's names, entities, property validation and help.
+local earth = orrery.planet("earth")
+local earth2 = orrery.planet("earth")
+local mars = orrery.planet("mars")
+expect_true(earth.name == "earth", "first earth is 'earth'")
+expect_true(earth2.name == "earth#2", "second earth is 'earth#2'")
+expect_true(mars.name == "mars" and mars.preset == "mars", "mars")
+expect_true(earth.active and not mars.active, "the first planet is the active one")
+local custom = orrery.planet{name = "dusty", preset = "mars", atmosphere = orrery.preset("mars").atmosphere}
+expect_true(custom.name == "dusty", "a table planet takes its name")
+expect_error(function() orrery.planet{name = "dusty"} end, "already used")
+expect_error(function() orrery.planet("venus") end, "venus")
+
+-- Cameras: fields read back, newest is active, activate() picks another.
+local a = orrery.camera{lat_deg = 45, lon_deg = 7, alt_m = 3000, heading_deg = 90, pitch_deg = 10, fov_deg = 50}
+expect_near(a.lat_deg, 45, 1e-9)
+expect_near(a.lon_deg, 7, 1e-9)
+expect_near(a.alt_m, 3000, 1e-6)
+expect_near(a.heading_deg, 90, 1e-9)
+expect_near(a.pitch_deg, 10, 1e-9)
+expect_near(a.fov_deg, 50, 1e-12)
+a.alt_m = 5000
+expect_near(a.alt_m, 5000, 1e-6, "alt_m writable")
+expect_near(a.lat_deg, 45, 1e-9, "other fields kept")
+local b = orrery.camera{position = {7e6, 0, 0}, look_at = {0, 0, 0}, fov_deg = 30}
+expect_true(b.active and not a.active, "the newest camera is active")
+expect_near(b.pitch_deg, -90, 1e-4, "looking at the centre is straight down")
+expect_near(b.lat_deg, 0, 1e-9)
+a:activate()
+expect_true(a.active and not b.active, "activate() picks another")
+expect_true(orrery.camera() == a, "orrery.camera() is the active camera")
+
+-- Validation: the message names the field, the value, the range and file:line.
+expect_error(function() a.fov_deg = 200 end, "camera.fov_deg = 200 is outside [0.01, 179] deg")
+expect_error(function() a.fov_deg = 200 end, "api.lua:35")
+expect_error(function() a.lat_deg = 0 / 0 end, "not finite")
+expect_error(function() a.alt_m = "high" end, "camera.alt_m")
+expect_error(function() a.altitude = 1 end, "no field 'altitude'")
+expect_error(function() orrery.camera{alt = 5} end, "unknown field 'alt'")
+expect_error(function() orrery.sun{zenith_deg = 181} end, "sun.zenith_deg = 181 is outside [0, 180]")
+expect_error(function() orrery.settings.exposure = -1 end, "settings.exposure = -1")
+expect_error(function() earth.atmosphere.mie.g = 1.2 end, "atmosphere.mie.g = 1.2 is outside [-0.999, 0.999]")
+expect_error(function() earth.atmosphere.mie.g = 1.2 end, "api.lua:43")
+expect_error(function() earth.atmosphere.rayleigh.scale_height = 1 end, "not a known field")
+expect_error(function() earth.name = "x" end, "read-only")
+expect_near(earth.atmosphere.mie.g, 0.8, 1e-12, "failed writes change nothing")
+
+-- Stale handles fail loudly instead of aliasing a new entity.
+local c = orrery.camera{alt_m = 1e6}
+c:destroy()
+expect_error(function() return c.alt_m end, "stale")
+expect_error(function() c.alt_m = 1 end, "stale")
+local d = orrery.camera{alt_m = 2e6}
+expect_error(function() return c.alt_m end, "stale")
+expect_near(d.alt_m, 2e6, 1e-3, "a new camera in the freed slot is unaffected")
+
+-- orrery.preset returns a plain copy.
+local p = orrery.preset("mars")
+p.atmosphere.mie.g = 0.1
+expect_near(orrery.preset("mars").atmosphere.mie.g, 0.65, 0.2, "preset copies are independent")
+expect_true(type(p.atmosphere.rayleigh.scattering) == "table" and #p.atmosphere.rayleigh.scattering == 3, "rgb as 3 numbers")
+
+-- help() is built from the same property tables.
+local h = orrery.help(a)
+expect_true(h:find("fov_deg", 1, true) and h:find("[0.01, 179] deg", 1, true), "help(camera) lists ranges")
+expect_true(orrery.help(earth.atmosphere.mie):find("recomputes: phase", 1, true), "help(atmosphere.mie) says what g recomputes")
+expect_true(orrery.help(orrery.render):find("orrery.render", 1, true), "help(function)")
+expect_true(orrery.help():find("orrery.camera", 1, true), "help() lists the API")
+expect_true(orrery.help("camera.alt_m"):find("reference radius", 1, true), "help(\"camera.alt_m\")")
+
+-- Whole-table assignment replaces the atmosphere.
+earth2.atmosphere = orrery.preset("mars").atmosphere
+expect_near(earth2.atmosphere.mie.g, orrery.preset("mars").atmosphere.mie.g, 1e-12, "assigned a whole atmosphere")
+expect_error(function() earth2.atmosphere = {mie = {g = 0.5}} end, "missing")

@@ -1,0 +1,52 @@
+-- Live changes recompute only what depends on them (issue 6), checked via orrery.stats().
+local earth = orrery.planet("earth")
+local mars = orrery.planet("mars")
+orrery.camera{lat_deg = 45, lon_deg = 7, alt_m = 2000}
+orrery.sun{zenith_deg = 60, azimuth_deg = 120}
+
+local function recomputed()
+  local set = {}
+  for _, name in ipairs(orrery.stats().tables_recomputed) do set[name] = true end
+  return set, #orrery.stats().tables_recomputed
+end
+
+orrery.step(0)  -- first frame builds every planet's tables
+local first = recomputed()
+expect_true(first["earth/transmittance"] and first["earth/scattering"] and first["earth/phase"], "earth's tables built")
+expect_true(first["mars/transmittance"] and first["mars/scattering"] and first["mars/phase"], "mars' tables built")
+
+orrery.step(0)
+local _, n = recomputed()
+expect_true(n == 0, "an unchanged frame recomputes nothing")
+
+orrery.sun{zenith_deg = 80, azimuth_deg = 100}
+orrery.step(0)
+_, n = recomputed()
+expect_true(n == 0, "sun direction recomputes no table")
+
+orrery.settings.exposure = 3
+orrery.step(0)
+_, n = recomputed()
+expect_true(n == 0, "exposure recomputes no table")
+
+earth.atmosphere.sun_irradiance = {1.5, 1.8, 1.9}
+orrery.step(0)
+_, n = recomputed()
+expect_true(n == 0, "sun irradiance recomputes no table")
+
+earth.atmosphere.mie.g = 0.7
+orrery.step(0)
+local s
+s, n = recomputed()
+expect_true(s["earth/phase"] and n == 1, "Mie g recomputes only earth/phase")
+
+earth.atmosphere.rayleigh.scattering = {6e-6, 14e-6, 34e-6}
+orrery.step(0)
+s, n = recomputed()
+expect_true(s["earth/transmittance"] and s["earth/scattering"], "Rayleigh recomputes earth's transmittance and scattering")
+expect_true(not s["mars/transmittance"] and not s["mars/scattering"] and not s["earth/phase"], "and nothing of mars, nor the phase table")
+
+mars.atmosphere.mie.extinction = {1e-4, 1e-4, 1e-4}
+orrery.step(0)
+s, n = recomputed()
+expect_true(s["mars/transmittance"] and s["mars/scattering"] and not s["earth/transmittance"], "Mie coefficients recompute only that planet's tables")
