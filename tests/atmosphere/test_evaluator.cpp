@@ -168,3 +168,35 @@ TEST(Evaluator, GlslFileIsTheEvaluatorsSource) {
         "uniform int atmosphere_eq8", "uniform ivec3 atmosphere_scattering_size"})
     EXPECT_NE(src.find(name), std::string::npos) << name;
 }
+
+// The table path through the hard cases: finite and non-negative everywhere.
+TEST(Evaluator, HardCasesFiniteNonNegative) {
+  for (Parameterisation pm : {Parameterisation::paper, Parameterisation::improved}) {
+    for (const char* name : {"earth", "mars"}) {
+      AtmosphereParameters p = preset(name);
+      TableSet set = tables_for(p, pm, 16, 8);
+      Evaluator ev(set);
+      const double rb = p.bottom_radius_m, rt = p.top_radius_m;
+      const double pi = std::numbers::pi;
+      for (double r : {rb - 1e-3, rb, rb + 1.0, rb + 1000.0, rt, rt + 1e-3, 1e9})
+        for (double mu : {-1.0, -0.3, -1e-7, 0.0, 1e-7, 0.4, 1.0})
+          for (double mu_s : {std::cos(pi / 2 + 0.1 * pi / 180), std::cos(pi / 2 + 18 * pi / 180), 0.5})
+            for (double d : {-1.0, 0.0, 1.0, 1e3, 1e5, 1e7}) {
+              double nu = in_plane(mu, mu_s);
+              for (Eq8Form f : {Eq8Form::paper, Eq8Form::corrected}) {
+                auto res = ev.evaluate_ray(r, mu, mu_s, nu, d, f);
+                for (int c = 0; c < 3; ++c) {
+                  EXPECT_TRUE(std::isfinite(res.transmittance[c]) && res.transmittance[c] >= 0.0f &&
+                              res.transmittance[c] <= 1.0f)
+                      << name << " r=" << r << " mu=" << mu << " d=" << d;
+                  EXPECT_TRUE(std::isfinite(res.rayleigh[c]) && std::isfinite(res.mie[c]));
+                  if (f == Eq8Form::corrected) {
+                    EXPECT_GE(res.rayleigh[c], -1e-9f) << name << " r=" << r << " mu=" << mu << " d=" << d;
+                    EXPECT_GE(res.mie[c], -1e-9f) << name << " r=" << r << " mu=" << mu << " d=" << d;
+                  }
+                }
+              }
+            }
+    }
+  }
+}

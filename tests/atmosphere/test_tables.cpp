@@ -195,8 +195,11 @@ TEST(Tables, ErrorAgainstReferenceWithinStatedBounds) {
     int size;
     double mean_bound;
   };
-  for (Case c : {Case{Parameterisation::paper, 32, 0.12}, Case{Parameterisation::improved, 32, 0.055},
-                 Case{Parameterisation::improved, 64, 0.013}}) {
+  // bench (1000 rows, 32 samples): paper 32^3 4.5 %, 64^3 1.5 %; improved 32^3 1.2 %,
+  // 64^3 0.41 %. These rows measure 3.0 %, 0.88 %, 1.1 %, 0.37 %.
+  for (Case c : {Case{Parameterisation::paper, 32, 0.06}, Case{Parameterisation::paper, 64, 0.025},
+                 Case{Parameterisation::improved, 32, 0.022},
+                 Case{Parameterisation::improved, 64, 0.0075}}) {
     TableSpec spec = small_spec(c.pm, c.size, 32);
     spec.sizes.transmittance_mu = 128;
     spec.sizes.transmittance_h = 32;
