@@ -18,9 +18,9 @@ end
 show(0, "earth")
 earth.atmosphere.mie.g = mars.mie.g
 show(1, "mie.g (phase only)")
-earth.atmosphere.mie.scattering = mars.mie.scattering
-earth.atmosphere.mie.extinction = mars.mie.extinction
-earth.atmosphere.mie.scale_height_m = mars.mie.scale_height_m
+-- Related fields change together (extinction >= scattering holds for the set as a whole).
+earth.atmosphere.mie = {scattering = mars.mie.scattering, extinction = mars.mie.extinction,
+                        scale_height_m = mars.mie.scale_height_m}
 show(2, "mie coefficients (dust)")
 earth.atmosphere.rayleigh.scattering = mars.rayleigh.scattering
 earth.atmosphere.rayleigh.scale_height_m = mars.rayleigh.scale_height_m

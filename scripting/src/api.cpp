@@ -2,6 +2,7 @@
 // wait, spawn, path (the last few from the prelude). Names are fixed by issue 6.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include <glm/geometric.hpp>
@@ -9,7 +10,9 @@
 #include "bindings.h"
 #include "host_impl.h"
 #include "lua_util.h"
+#include "orrery/atmosphere/atmosphere_system.h"
 #include "orrery/atmosphere/parameters.h"
+#include "orrery/core/hash.h"
 #include "orrery/core/components.h"
 #include "orrery/core/geo.h"
 #include "orrery/core/image.h"
@@ -17,6 +20,7 @@
 #include "orrery/render/scene.h"
 #include "orrery/terrain/gltf_export.h"
 #include "orrery/terrain/terrain_system.h"
+#include "planet_atmosphere.h"
 
 namespace orrery::scripting {
 
@@ -292,6 +296,55 @@ ObjectType make_settings_type() {
 
 // --- planet -----------------------------------------------------------------------------
 
+std::string hex(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+template <class V>
+void hash_vector(Hasher& h, const V& v) {
+  h.bytes(v.data(), v.size() * sizeof(v[0]));
+}
+
+// Generations count rebuilds; the checksum is of the bytes, so a test can tell that
+// skipped work really did not happen (not only that a counter says so).
+void push_planet_tables(lua_State* L, Entity e) {
+  const auto* service = engine_of(L).try_service<atmosphere::AtmosphereTables>();
+  const atmosphere::PlanetTables* pt = service ? service->find(e) : nullptr;
+  if (!pt) {
+    lua_pushnil(L);
+    return;
+  }
+  auto entry = [&](const char* name, std::uint64_t generation, std::uint64_t key, std::uint64_t checksum) {
+    lua_createtable(L, 0, 3);
+    lua_pushinteger(L, static_cast<lua_Integer>(generation));
+    lua_setfield(L, -2, "generation");
+    lua_pushstring(L, hex(key).c_str());
+    lua_setfield(L, -2, "key");
+    lua_pushstring(L, hex(checksum).c_str());
+    lua_setfield(L, -2, "checksum");
+    lua_setfield(L, -2, name);
+  };
+  lua_createtable(L, 0, 3);
+  if (pt->transmittance) {
+    Hasher h;
+    hash_vector(h, pt->transmittance->rgba);
+    entry("transmittance", pt->transmittance_generation, pt->transmittance->key, h.digest());
+  }
+  if (pt->scattering) {
+    Hasher h;
+    hash_vector(h, pt->scattering->rayleigh_rgba);
+    hash_vector(h, pt->scattering->mie_rgba);
+    entry("scattering", pt->scattering_generation, pt->scattering->key, h.digest());
+  }
+  if (pt->phase) {
+    Hasher h;
+    hash_vector(h, pt->phase->rg);
+    entry("phase", pt->phase_generation, pt->phase->key, h.digest());
+  }
+}
+
 ObjectType make_planet_type() {
   ObjectType t;
   t.name = "planet";
@@ -337,7 +390,14 @@ ObjectType make_planet_type() {
   active.writable = false;
   active.doc = "whether this planet is the one rendered";
   active.get = [](lua_State* L, Entity e) { lua_pushboolean(L, scene::active_planet(engine_of(L)) == e); };
-  t.properties = {name, preset, radius, atmo, terrain, active};
+  Property tables;
+  tables.name = "tables";
+  tables.type = PropType::object;
+  tables.writable = false;
+  tables.doc = "the planet's precomputed tables: {transmittance =, scattering =, phase =}, each "
+               "{generation =, key =, checksum =} (nil before the first frame)";
+  tables.get = [](lua_State* L, Entity e) { push_planet_tables(L, e); };
+  t.properties = {name, preset, radius, atmo, terrain, active, tables};
   t.methods = {
       {"activate", "planet:activate()", "makes this the active planet"},
       {"destroy", "planet:destroy()", "removes the planet; the handle becomes stale"},
@@ -528,6 +588,7 @@ int api_planet(lua_State* L) {
   Engine& engine = engine_of(L);
   if (lua_type(L, 1) == LUA_TSTRING) {
     Entity e = scene::create_planet(engine, lua_tostring(L, 1));
+    ensure_planet_atmosphere(engine, e);
     push_handle(L, e, planet_type());
     return 1;
   }
@@ -553,6 +614,7 @@ int api_planet(lua_State* L) {
   }
   lua_pop(L, 1);
   Entity e = scene::create_planet(engine, preset);
+  ensure_planet_atmosphere(engine, e);
   if (!name.empty()) engine.registry().patch<Planet>(e, [&](Planet& p) { p.name = name; });
   if (lua_getfield(L, 1, "atmosphere") != LUA_TNIL) assign_atmosphere(L, e, lua_gettop(L));
   lua_pop(L, 1);

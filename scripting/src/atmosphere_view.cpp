@@ -109,12 +109,9 @@ void push_group_table(lua_State* L, const AtmosphereParameters& p, int group) {
   }
 }
 
-// The std::function-free core of every write: copy, change, validate, patch.
-template <class Fn>
-void write_params(lua_State* L, Entity planet, const std::string& field, Fn&& change) {
-  Engine& engine = host_of(L).engine;
-  AtmosphereParameters p = planet_atmosphere(engine, planet);
-  change(p);
+// Validates the whole set (ranges and cross-field rules) and writes it through
+// Registry::patch. `field` names what the script wrote, for the message's source.
+void commit_params(lua_State* L, Entity planet, const std::string& field, const AtmosphereParameters& p) {
   atmosphere::FieldSources sources;
   sources[field] = lua::where(L);
   std::vector<std::string> errors = atmosphere::validation_errors(p, sources);
@@ -126,7 +123,7 @@ void write_params(lua_State* L, Entity planet, const std::string& field, Fn&& ch
     lua_pushlstring(L, msg.data(), msg.size());
     lua_error(L);
   }
-  set_planet_atmosphere(engine, planet, p);
+  set_planet_atmosphere(host_of(L).engine, planet, p);
 }
 
 void read_rgb(lua_State* L, int idx, const std::string& field, Rgb& out) {
@@ -145,73 +142,61 @@ void read_rgb(lua_State* L, int idx, const std::string& field, Rgb& out) {
   }
 }
 
-void write_field(lua_State* L, Entity planet, const std::string& full, int idx);
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
 
-// A table assigned to a group: each key is a field write (a partial update).
-void write_group(lua_State* L, Entity planet, int group, int idx) {
+// Applies the value at idx to field `full` of p (a group takes a table of its fields, so
+// related fields change together and are validated once, as a whole).
+void apply_field(lua_State* L, AtmosphereParameters& p, const std::string& full, int idx) {
   idx = lua_absindex(L, idx);
-  std::string g = kGroups[group];
-  if (g == "atmosphere.absorption" && lua_isboolean(L, idx)) {
-    bool on = lua_toboolean(L, idx);
-    write_params(L, planet, g, [&](AtmosphereParameters& p) {
-      if (on) {
+  if (int group = find_group(full); group >= 0) {
+    if (full == "atmosphere.absorption" && lua_isboolean(L, idx)) {
+      if (lua_toboolean(L, idx)) {
         p.absorption.enabled = true;
       } else {
         p.absorption = atmosphere::AbsorptionLayer{};
       }
-    });
+      return;
+    }
+    if (!lua_istable(L, idx)) lua::raise(L, full + " = " + lua::repr(L, idx, 1) + " must be a table of fields");
+    auto names = children(group);
+    for (const auto& key : lua::string_keys(L, idx))
+      if (std::find(names.begin(), names.end(), key) == names.end())
+        lua::raise(L, full + "." + key + " is not a known field (" + full + " has: " + join(names) + ")");
+    for (const auto& key : lua::string_keys(L, idx)) {
+      lua_getfield(L, idx, key.c_str());
+      apply_field(L, p, full + "." + key, -1);
+      lua_pop(L, 1);
+    }
     return;
   }
-  if (!lua_istable(L, idx)) lua::raise(L, g + " = " + lua::repr(L, idx, 1) + " must be a table of fields");
-  auto names = children(group);
-  for (const auto& key : lua::string_keys(L, idx)) {
-    if (std::find(names.begin(), names.end(), key) == names.end())
-      lua::raise(L, g + "." + key + " is not a known field (" + g + " has: " +
-                        [&] {
-                          std::string s;
-                          for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-                          return s;
-                        }() +
-                        ")");
-  }
-  for (const auto& key : lua::string_keys(L, idx)) {
-    lua_getfield(L, idx, key.c_str());
-    write_field(L, planet, g + "." + key, -1);
-    lua_pop(L, 1);
-  }
-}
-
-void write_field(lua_State* L, Entity planet, const std::string& full, int idx) {
-  idx = lua_absindex(L, idx);
-  if (int sub = find_group(full); sub >= 0) return write_group(L, planet, sub, idx);
   if (full == "atmosphere.absorption.enabled") {
     if (!lua_isboolean(L, idx)) lua::raise(L, full + " = " + lua::repr(L, idx, 1) + " is not true or false");
-    bool on = lua_toboolean(L, idx);
-    write_params(L, planet, full, [&](AtmosphereParameters& p) { p.absorption.enabled = on; });
+    p.absorption.enabled = lua_toboolean(L, idx);
     return;
   }
   const atmosphere::FieldInfo* info = find_field(full);
-  AtmosphereParameters probe;
-  if (!info || (!scalar_ref(probe, full) && !rgb_ref(probe, full)))
+  if (!info || (!scalar_ref(p, full) && !rgb_ref(p, full)))
     lua::raise(L, full + " is not a known field; help(planet.atmosphere) lists them");
   if (info->rgb) {
-    Rgb v;
-    read_rgb(L, idx, full, v);
-    write_params(L, planet, full, [&](AtmosphereParameters& p) {
-      *rgb_ref(p, full) = v;
-      if (full.rfind("atmosphere.absorption.", 0) == 0) p.absorption.enabled = true;
-    });
+    read_rgb(L, idx, full, *rgb_ref(p, full));
   } else {
     if (lua_type(L, idx) != LUA_TNUMBER)
       lua::raise(L, full + " = " + lua::repr(L, idx, 1) + " must be a number in [" +
                         lua::format_number(info->min_value) + ", " + lua::format_number(info->max_value) + "] " +
                         info->unit);
-    double v = lua_tonumber(L, idx);
-    write_params(L, planet, full, [&](AtmosphereParameters& p) {
-      *scalar_ref(p, full) = v;
-      if (full.rfind("atmosphere.absorption.", 0) == 0) p.absorption.enabled = true;
-    });
+    *scalar_ref(p, full) = lua_tonumber(L, idx);
   }
+  if (full.rfind("atmosphere.absorption.", 0) == 0) p.absorption.enabled = true;
+}
+
+void write_field(lua_State* L, Entity planet, const std::string& full, int idx) {
+  AtmosphereParameters p = planet_atmosphere(host_of(L).engine, planet);
+  apply_field(L, p, full, idx);
+  commit_params(L, planet, full, p);
 }
 
 View* to_view(lua_State* L, int idx) { return static_cast<View*>(luaL_testudata(L, idx, kViewMeta)); }

@@ -1,31 +1,34 @@
 #include "planet_atmosphere.h"
 
+#include "orrery/atmosphere/atmosphere_system.h"
 #include "orrery/core/components.h"
 
 namespace orrery::scripting {
 
-namespace {
-// TODO(atmosphere): replace with atmosphere::AtmosphereComponent once it lands, so the
-// atmosphere system reads what scripts write.
-struct ScriptedAtmosphere {
-  atmosphere::AtmosphereParameters params;
-};
-}  // namespace
+using atmosphere::AtmosphereComponent;
 
 atmosphere::AtmosphereParameters planet_atmosphere(const Engine& engine, Entity planet) {
   const Registry& reg = engine.registry();
-  if (const auto* a = reg.try_get<ScriptedAtmosphere>(planet)) return a->params;
+  if (const auto* a = reg.try_get<AtmosphereComponent>(planet)) return a->params;
   const Planet& p = reg.get<Planet>(planet);
   return atmosphere::is_preset(p.preset) ? atmosphere::preset(p.preset) : atmosphere::AtmosphereParameters{};
 }
 
 void set_planet_atmosphere(Engine& engine, Entity planet, const atmosphere::AtmosphereParameters& params) {
   Registry& reg = engine.registry();
-  if (reg.has<ScriptedAtmosphere>(planet)) {
-    reg.patch<ScriptedAtmosphere>(planet, [&](ScriptedAtmosphere& a) { a.params = params; });
+  if (reg.has<AtmosphereComponent>(planet)) {
+    reg.patch<AtmosphereComponent>(planet, [&](AtmosphereComponent& a) { a.params = params; });
   } else {
-    reg.emplace<ScriptedAtmosphere>(planet, ScriptedAtmosphere{params});
+    reg.emplace<AtmosphereComponent>(planet, AtmosphereComponent{params});
   }
+}
+
+void ensure_planet_atmosphere(Engine& engine, Entity planet) {
+  // TODO(scene): scene::create_planet should attach these and install the system itself;
+  // until it does, scripts get them here (both steps are no-ops once it does).
+  if (!engine.registry().has<AtmosphereComponent>(planet))
+    set_planet_atmosphere(engine, planet, planet_atmosphere(engine, planet));
+  if (!engine.schedule().contains("atmosphere")) atmosphere::register_systems(engine);
 }
 
 }  // namespace orrery::scripting

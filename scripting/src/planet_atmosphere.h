@@ -10,4 +10,8 @@ atmosphere::AtmosphereParameters planet_atmosphere(const Engine& engine, Entity 
 // Writes them through Registry::patch (or emplace), so change ticks see the write.
 void set_planet_atmosphere(Engine& engine, Entity planet, const atmosphere::AtmosphereParameters& params);
 
+// Gives a new planet its AtmosphereComponent (its preset's parameters) and makes sure the
+// "atmosphere" system is scheduled.
+void ensure_planet_atmosphere(Engine& engine, Entity planet);
+
 }  // namespace orrery::scripting

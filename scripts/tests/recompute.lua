@@ -19,6 +19,10 @@ orrery.step(0)
 local _, n = recomputed()
 expect_true(n == 0, "an unchanged frame recomputes nothing")
 
+-- Skipped work really did not happen: generations and the tables' bytes are unchanged.
+local function same(a, b) return a.generation == b.generation and a.checksum == b.checksum end
+local before = earth.tables
+
 orrery.sun{zenith_deg = 80, azimuth_deg = 100}
 orrery.step(0)
 _, n = recomputed()
@@ -33,18 +37,29 @@ earth.atmosphere.sun_irradiance = {1.5, 1.8, 1.9}
 orrery.step(0)
 _, n = recomputed()
 expect_true(n == 0, "sun irradiance recomputes no table")
+local after = earth.tables
+expect_true(same(before.transmittance, after.transmittance) and same(before.scattering, after.scattering)
+            and same(before.phase, after.phase), "render-time changes leave every table's bytes alone")
 
 earth.atmosphere.mie.g = 0.7
 orrery.step(0)
 local s
 s, n = recomputed()
 expect_true(s["earth/phase"] and n == 1, "Mie g recomputes only earth/phase")
+local g = earth.tables
+expect_true(g.phase.generation == after.phase.generation + 1 and g.phase.checksum ~= after.phase.checksum, "the phase table was rebuilt")
+expect_true(same(g.transmittance, after.transmittance) and same(g.scattering, after.scattering), "the other tables were not")
+local mars_before = mars.tables
 
 earth.atmosphere.rayleigh.scattering = {6e-6, 14e-6, 34e-6}
 orrery.step(0)
 s, n = recomputed()
 expect_true(s["earth/transmittance"] and s["earth/scattering"], "Rayleigh recomputes earth's transmittance and scattering")
 expect_true(not s["mars/transmittance"] and not s["mars/scattering"] and not s["earth/phase"], "and nothing of mars, nor the phase table")
+local mars_after = mars.tables
+expect_true(same(mars_before.transmittance, mars_after.transmittance) and same(mars_before.scattering, mars_after.scattering),
+            "mars' tables are byte for byte the same")
+expect_true(earth.tables.scattering.generation == g.scattering.generation + 1, "earth's scattering was rebuilt")
 
 mars.atmosphere.mie.extinction = {1e-4, 1e-4, 1e-4}
 orrery.step(0)
