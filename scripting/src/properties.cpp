@@ -13,6 +13,7 @@ std::string Property::range_text() const {
   switch (type) {
     case PropType::number:
     case PropType::integer:
+      if (!writable) return std::string(type == PropType::integer ? "an integer" : "a number") + u;
       return "[" + lua::format_number(min) + ", " + lua::format_number(max) + "]" + u;
     case PropType::boolean: return "true or false";
     case PropType::string: return "a string";

@@ -31,3 +31,8 @@ if(TARGET orrery)
     set_tests_properties(scenario.${scenario} PROPERTIES LABELS "scripting;lua" TIMEOUT 120)
   endforeach()
 endif()
+
+if(TARGET orrery)
+  add_test(NAME scripting.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_scripting.sh $<TARGET_FILE:orrery>)
+  set_tests_properties(scripting.cli PROPERTIES LABELS "scripting;cli" TIMEOUT 120)
+endif()
