@@ -51,12 +51,14 @@ int main(int argc, char** argv) {
       : std::vector<Key>{{"outside", 46, 8, 2e7, 0, -90}, {"entering", 46, 8, 100e3, 0, -30},
                          {"ground (Alps)", 46.55, 7.98, 300, 150, -5}, {"pole", 89.5, 0, 3000, 180, -10}};
   TerrainMesh mesh;
-  std::printf("\n| segment | frames | LOD+cull ms (mean / max) | mesh ms (mean) | triangles (mean) | patches | max error px |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("\nCPU = this thread's CPU time (one core); wall includes time lost to other processes.\n");
+  std::printf("| segment | frames | LOD+cull CPU ms mean / max | LOD+cull wall ms mean | mesh CPU ms mean | "
+              "LOD+cull+mesh CPU ms | triangles mean / max | patches | max error px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t s = 0; s < keys.size(); ++s) {
     const Key& a = keys[s];
     const Key& b = keys[std::min(s + 1, keys.size() - 1)];
-    double sel = 0, sel_max = 0, msh = 0, tri = 0, err = 0, patches = 0;
+    double sel = 0, sel_max = 0, wall = 0, msh = 0, tri = 0, tri_max = 0, err = 0, patches = 0;
     for (int f = 0; f < frames; ++f) {
       double t = s + 1 < keys.size() ? static_cast<double>(f) / frames : 0.0;
       double lat = a.lat + t * (b.lat - a.lat), lon = a.lon + t * (b.lon - a.lon);
@@ -69,24 +71,24 @@ int main(int argc, char** argv) {
       cam.position_m = pos;
       cam.orientation = geo::look_rotation(fwd, glm::normalize(pos));
       const LodStats& st = tree.update(cam, mesh);
-      sel += st.select_ms;
-      sel_max = std::max(sel_max, st.select_ms);
-      msh += st.mesh_ms;
+      sel += st.select_cpu_ms;
+      sel_max = std::max(sel_max, st.select_cpu_ms);
+      wall += st.select_ms;
+      msh += st.mesh_cpu_ms;
       tri += static_cast<double>(st.triangles);
+      tri_max = std::max(tri_max, static_cast<double>(st.triangles));
       patches += static_cast<double>(st.patches);
       err = std::max(err, st.max_pixel_error);
       if (std::getenv("BENCH_VERBOSE"))
-        std::printf("  frame %d: visited %lld refined %lld forced %lld leaves %lld culled %lld tiles %lld/%lld new verts %lld\n", f,
-                    (long long)st.nodes_visited, (long long)st.nodes_refined, (long long)st.nodes_forced,
-                    (long long)st.leaves, (long long)st.nodes_frustum_culled, (long long)st.tiles_visible,
-                    (long long)st.tiles_culled, (long long)st.vertices_computed);
-      if (std::getenv("BENCH_VERBOSE")) {
-        for (int k = 0; k < 24; ++k) std::printf(" %lld", (long long)st.leaves_per_level[k]);
-        std::printf("\n");
-      }
+        std::printf("  frame %d: visited %lld refined %lld forced %lld leaves %lld culled %lld tiles %lld/%lld "
+                    "new verts %lld sel %.3f mesh %.3f\n", f, (long long)st.nodes_visited, (long long)st.nodes_refined,
+                    (long long)st.nodes_forced, (long long)st.leaves, (long long)st.nodes_frustum_culled,
+                    (long long)st.tiles_visible, (long long)st.tiles_culled, (long long)st.vertices_computed,
+                    st.select_cpu_ms, st.mesh_cpu_ms);
     }
-    std::printf("| %s | %d | %.3f / %.3f | %.3f | %.0f | %.0f | %.3f |\n", a.name, frames, sel / frames,
-                sel_max, msh / frames, tri / frames, patches / frames, err);
+    std::printf("| %s | %d | %.3f / %.3f | %.3f | %.3f | %.3f | %.0f / %.0f | %.0f | %.3f |\n", a.name, frames,
+                sel / frames, sel_max, wall / frames, msh / frames, (sel + msh) / frames, tri / frames, tri_max,
+                patches / frames, err);
   }
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,12 @@ constexpr double kPi = 3.14159265358979323846;
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+// This thread's CPU time: "ms on one core" even when other processes share the cores.
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 // Edge directions, in (di, dj) lattice steps; j grows southwards.
 enum Dir { kNorth = 0, kEast = 1, kSouth = 2, kWest = 3 };
@@ -55,7 +62,8 @@ struct NodeEntry {
   float f = 0;
   float own = 0;            // own error (m), for the measured pixel error
   float radius = 0, l = 0;  // bounding sphere radius and eye distance to it
-  glm::dvec3 centre{0.0};
+  glm::vec3 centre_rel{0.0f};  // bounding-sphere centre minus the eye (any nearby point
+                               // serves as a patch origin: it is stored exactly as used)
   std::uint8_t split = 0, culled = 0, visited = 0;
 };
 
@@ -66,6 +74,7 @@ struct VertexRef {
   glm::vec3 normal{0.0f};
   glm::vec3 albedo{0.0f};
   float elevation = 0, morph = 1;
+  float fine_dev = 0;  // |fine - displayed| (m): what the morph still holds back
 };
 
 struct NodeGeom {
@@ -105,6 +114,8 @@ struct TerrainLod::Impl {
   bool in_patch = false;
   double occ_radius = 0;
   double cos_half[32] = {}, sin_half[32] = {};  // half a node's latitude extent, per level
+  double amp[34] = {}, bound[34] = {};           // detail octave amplitude and its bound
+  double quarter_pow[34] = {};                   // 4^-i / 2: bicubic bend i levels down
 
   explicit Impl(TerrainLod& s) : self(s) {}
 
@@ -132,6 +143,11 @@ struct TerrainLod::Impl {
     step_lat_rad = kPi / ny;
     step_lon_rad = 2 * kPi / nx;
     tiles.resize(static_cast<std::size_t>(lay.tiles_x) * lay.tiles_y);
+    for (int k = 0; k < 34; ++k) {
+      amp[k] = self.height_->octave_amplitude_m(k);
+      bound[k] = self.height_->detail_bound_m(k);
+      quarter_pow[k] = std::ldexp(0.5, -2 * k);
+    }
     for (int k = 0; k < 32 && k <= L; ++k) {
       double half = 0.5 * std::ldexp(1.0, L - k) * step_lat_rad;
       cos_half[k] = std::cos(half);
@@ -259,10 +275,12 @@ struct TerrainLod::Impl {
     if (hf.ocean() && hmax_display <= 0.0f) return 0.0;  // flat sea
     // Bicubic between grid samples bends by up to ~half the leaf's deviation at the first
     // virtual level, then falls by 4 per level (quadratic).
-    return hf.octave_amplitude_m(kk) * detail_scale + e5 * std::ldexp(0.5, -2 * (kk - t.a));
+    return amp[kk] * detail_scale + e5 * quarter_pow[kk - t.a];
   }
   // Largest detail scale over rows [gj0, gj0 + s] (the equator-most latitude).
   double node_detail_scale(std::int64_t gj0, std::int64_t s) const {
+    // Tiles wholly within 60 degrees of the equator have full detail: no trigonometry.
+    if (std::abs(lat_of(gj0)) <= kPi / 3 + 1e-12 && std::abs(lat_of(gj0 + s)) <= kPi / 3 + 1e-12) return 1.0;
     double la = std::abs(lat_of(gj0)), lb = std::abs(lat_of(gj0 + s));
     double eq = (lat_of(gj0) > 0) != (lat_of(gj0 + s) > 0) ? 0.0 : std::min(la, lb);
     return HeightField::detail_scale(eq * 180.0 / kPi);
@@ -293,7 +311,7 @@ struct TerrainLod::Impl {
       const HeightField& hf = *self.height_;
       auto H = [&](int i, int j) { return hf.display_m(t.h[static_cast<std::size_t>(j) * n + i]); };
       double hm = (1 - fy) * ((1 - fx) * H(x0, y0) + fx * H(x0 + 1, y0)) + fy * ((1 - fx) * H(x0, y0 + 1) + fx * H(x0 + 1, y0 + 1));
-      double half = 2.0 * (nd.hmax - nd.hmin) * std::ldexp(1.0, -sh) + hf.detail_bound_m(k);
+      double half = 2.0 * (nd.hmax - nd.hmin) * std::ldexp(1.0, -sh) + bound[k];
       out.hmin = static_cast<float>(std::max<double>(hm - half, nd.hmin));
       out.hmax = static_cast<float>(std::min<double>(hm + half, nd.hmax));
     }
@@ -373,7 +391,7 @@ struct TerrainLod::Impl {
       e->own = nd.own;
       e->radius = static_cast<float>(g.radius);
       e->l = static_cast<float>(g.l);
-      e->centre = g.centre;
+      e->centre_rel = glm::vec3(g.centre - eye);
     }
     return *e;
   }
@@ -498,6 +516,7 @@ struct TerrainLod::Impl {
     VertexRef v = vref(gi, gj);
     if (v.key == a.key) return a;  // collapsed pole edge
     glm::dvec3 coarse = c ? radial_on_plane(v.pos, a.pos, b.pos, c->pos) : 0.5 * (a.pos + b.pos);
+    v.fine_dev = static_cast<float>((1.0 - m) * glm::length(v.pos - coarse));
     v.pos = coarse + m * (v.pos - coarse);
     glm::vec3 cn = c ? (a.normal + b.normal + c->normal) / 3.0f : 0.5f * (a.normal + b.normal);
     glm::vec3 nn = cn + static_cast<float>(m) * (v.normal - cn);
@@ -507,11 +526,13 @@ struct TerrainLod::Impl {
     return v;
   }
 
-  std::uint32_t emit_vertex(const VertexRef& v, const TerrainPatch& patch) {
-    auto [slot, inserted] = patch_index.insert(v.key);
-    if (!inserted && (*slot >> 32) == patch_id) return static_cast<std::uint32_t>(*slot);
+  std::uint32_t emit_vertex(const VertexRef& v, const TerrainPatch& patch, bool unique = false) {
     auto idx = static_cast<std::uint32_t>(out->vertices.size() - patch.first_vertex);
-    *slot = (static_cast<std::uint64_t>(patch_id) << 32) | idx;
+    if (!unique) {
+      auto [slot, inserted] = patch_index.insert(v.key);
+      if (!inserted && (*slot >> 32) == patch_id) return static_cast<std::uint32_t>(*slot);
+      *slot = (static_cast<std::uint64_t>(patch_id) << 32) | idx;
+    }
     TerrainVertex tv;
     tv.position = glm::vec3(v.pos - patch.origin_m);
     tv.normal = v.normal;
@@ -544,7 +565,7 @@ struct TerrainLod::Impl {
   }
 
   // corners: 0 NW, 1 NE, 2 SE, 3 SW.
-  void emit(int tile, int k, std::int64_t ix, std::int64_t iy, const VertexRef corner[4], double f_parent) {
+  void emit(int tile, int k, std::int64_t ix, std::int64_t iy, const VertexRef* const corner[4], double f_parent) {
     NodeEntry en = entry(tile, k, ix, iy);
     if (en.culled) return;
     const int L = self.levels_;
@@ -554,7 +575,7 @@ struct TerrainLod::Impl {
     NodeData nd;
     nd.own = en.own;
     NodeGeom g;
-    g.centre = en.centre;
+    g.centre = eye + glm::dvec3(en.centre_rel);
     g.radius = en.radius;
     g.l = en.l;
     bool opened = false;
@@ -573,10 +594,10 @@ struct TerrainLod::Impl {
                                                                 iy == (std::int64_t(1) << k) - 1;
     VertexRef C;
     if (north_pole || south_pole)
-      C = morphed(gi0 + hs, gj0 + hs, corner[north_pole ? 2 : 0], corner[north_pole ? 3 : 1],
-                  k == 0 ? 1.0 : morph_of(f_parent), &corner[north_pole ? 0 : 2]);
+      C = morphed(gi0 + hs, gj0 + hs, *corner[north_pole ? 2 : 0], *corner[north_pole ? 3 : 1],
+                  k == 0 ? 1.0 : morph_of(f_parent), corner[north_pole ? 0 : 2]);
     else
-      C = morphed(gi0 + hs, gj0 + hs, corner[pc], corner[(pc + 2) & 3], k == 0 ? 1.0 : morph_of(f_parent));
+      C = morphed(gi0 + hs, gj0 + hs, *corner[pc], *corner[(pc + 2) & 3], k == 0 ? 1.0 : morph_of(f_parent));
     // Edge midpoints: present if this node or the neighbour splits; morph by the smaller f.
     VertexRef M[4];
     bool has[4] = {false, false, false, false};
@@ -596,18 +617,18 @@ struct TerrainLod::Impl {
         fq = entry(nt, k, nix, niy).f;
       }
       if (!en.split && !nsplit) continue;
-      const VertexRef& A = corner[ea[d]];
-      const VertexRef& B = corner[eb[d]];
+      const VertexRef& A = *corner[ea[d]];
+      const VertexRef& B = *corner[eb[d]];
       M[d] = morphed(gi0 + hs + kDi[d] * hs, gj0 + hs + kDj[d] * hs, A, B, morph_of(std::min<double>(en.f, fq)));
       has[d] = true;
     }
     if (en.split) {
-      for (int d = 0; d < 4; ++d)
-        if (!has[d]) M[d] = corner[ea[d]];  // pole edge: the midpoint is the pole
-      VertexRef c0[4] = {corner[0], M[kNorth], C, M[kWest]};
-      VertexRef c1[4] = {M[kNorth], corner[1], M[kEast], C};
-      VertexRef c2[4] = {C, M[kEast], corner[2], M[kSouth]};
-      VertexRef c3[4] = {M[kWest], C, M[kSouth], corner[3]};
+      const VertexRef* m[4];
+      for (int d = 0; d < 4; ++d) m[d] = has[d] ? &M[d] : corner[ea[d]];  // pole edge: the pole
+      const VertexRef* c0[4] = {corner[0], m[kNorth], &C, m[kWest]};
+      const VertexRef* c1[4] = {m[kNorth], corner[1], m[kEast], &C};
+      const VertexRef* c2[4] = {&C, m[kEast], corner[2], m[kSouth]};
+      const VertexRef* c3[4] = {m[kWest], &C, m[kSouth], corner[3]};
       emit(tile, k + 1, 2 * ix, 2 * iy, c0, en.f);
       emit(tile, k + 1, 2 * ix + 1, 2 * iy, c1, en.f);
       emit(tile, k + 1, 2 * ix + 1, 2 * iy + 1, c2, en.f);
@@ -617,16 +638,16 @@ struct TerrainLod::Impl {
       // NE, mN, NW, mW, SW, mS, SE, mE.
       const VertexRef* ring[8];
       int nring = 0;
-      ring[nring++] = &corner[1];
+      ring[nring++] = corner[1];
       if (has[kNorth]) ring[nring++] = &M[kNorth];
-      ring[nring++] = &corner[0];
+      ring[nring++] = corner[0];
       if (has[kWest]) ring[nring++] = &M[kWest];
-      ring[nring++] = &corner[3];
+      ring[nring++] = corner[3];
       if (has[kSouth]) ring[nring++] = &M[kSouth];
-      ring[nring++] = &corner[2];
+      ring[nring++] = corner[2];
       if (has[kEast]) ring[nring++] = &M[kEast];
       const TerrainPatch& patch = out->patches.back();
-      std::uint32_t ic = emit_vertex(C, patch);
+      std::uint32_t ic = emit_vertex(C, patch, /*unique=*/true);  // only this leaf uses it
       std::uint32_t idx[8];
       for (int i = 0; i < nring; ++i) idx[i] = emit_vertex(*ring[i], patch);
       for (int i = 0; i < nring; ++i) {
@@ -638,17 +659,10 @@ struct TerrainLod::Impl {
       ++self.stats_.leaves_per_level[k];
       leaves.insert(node_key(tile, k, ix, iy));
       // Measured error: unresolved detail plus what the morph still holds back.
-      double err = P * nd.own / g.l;
+      double dev = C.fine_dev;
       for (int d = 0; d < 4; ++d)
-        if (has[d]) {
-          VertexRef fine_m = vref(M[d].gi, M[d].gj);
-          err = std::max(err, P * glm::length(fine_m.pos - M[d].pos) / g.l);
-        }
-      VertexRef fine_c = vref(C.gi, C.gj);
-      err = std::max(err, P * glm::length(fine_c.pos - C.pos) / g.l);
-      if (err > self.stats_.max_pixel_error && std::getenv("ORRERY_TERRAIN_DEBUG"))
-        std::fprintf(stderr, "worst leaf: tile %d level %d f %.3f own %.3g eps %.3g l %.4g err %.3f own_px %.3f\n", tile, k,
-                     en.f, nd.own, nd.eps, g.l, err, P * nd.own / g.l);
+        if (has[d]) dev = std::max(dev, static_cast<double>(M[d].fine_dev));
+      double err = P * std::max<double>(nd.own, dev) / g.l;
       self.stats_.max_pixel_error = std::max(self.stats_.max_pixel_error, err);
     }
     if (opened) end_patch();
@@ -746,9 +760,10 @@ void TerrainLod::build_all_tiles(unsigned threads) {
 const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   Impl& m = *impl_;
   auto t0 = Clock::now();
+  const double c0 = cpu_ms();
   stats_ = LodStats{};
   ++m.frame;
-  if (m.cache.size() > (std::size_t(3) << 20)) m.cache.clear();  // bounded memory
+  if (m.cache.size() > (std::size_t(1) << 20)) m.cache.clear();  // bounded memory (~70 MB)
   m.nodes.clear();
   m.leaves.clear();
   m.patch_index.clear();
@@ -822,10 +837,13 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
       ++s;
     }
     stats_.select_ms = ms_since(t0);
+    stats_.select_cpu_ms = cpu_ms() - c0;
     auto t1 = Clock::now();
+    const double c1 = cpu_ms();
     for (std::size_t i = 0; i < nt; ++i)
       if (m.tile_vis[i]) m.emit_sphere(static_cast<int>(i), s);
     stats_.mesh_ms = ms_since(t1);
+    stats_.mesh_cpu_ms = cpu_ms() - c1;
   } else {
     // Stage 2: quadtree refinement with per-node frustum culling, then 2:1 balance.
     for (std::size_t i = 0; i < nt; ++i)
@@ -833,7 +851,9 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
     m.balance();
     m.nodes.each([&](std::uint64_t, const NodeEntry& e) { stats_.nodes_refined += e.split; });
     stats_.select_ms = ms_since(t0);
+    stats_.select_cpu_ms = cpu_ms() - c0;
     auto t1 = Clock::now();
+    const double c1 = cpu_ms();
     const int L = levels_;
     for (std::size_t i = 0; i < nt; ++i) {
       if (!m.tile_vis[i]) continue;
@@ -841,9 +861,11 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
       std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
       std::int64_t s = std::int64_t(1) << L;
       VertexRef c[4] = {m.vref(gi0, gj0), m.vref(gi0 + s, gj0), m.vref(gi0 + s, gj0 + s), m.vref(gi0, gj0 + s)};
-      m.emit(static_cast<int>(i), 0, 0, 0, c, 1.0);
+      const VertexRef* cp[4] = {&c[0], &c[1], &c[2], &c[3]};
+      m.emit(static_cast<int>(i), 0, 0, 0, cp, 1.0);
     }
     stats_.mesh_ms = ms_since(t1);
+    stats_.mesh_cpu_ms = cpu_ms() - c1;
   }
   stats_.patches = static_cast<std::int64_t>(out.patches.size());
   stats_.triangles = static_cast<std::int64_t>(out.triangles());

@@ -64,7 +64,8 @@ struct LodStats {
   std::int64_t leaves = 0, patches = 0, triangles = 0;
   std::int64_t vertices_computed = 0;  // new fine vertices (not from the cache)
   double max_pixel_error = 0.0;     // measured: max over leaves of P * eps / l_min
-  double select_ms = 0.0, mesh_ms = 0.0;  // LOD selection + culling; mesh extraction
+  double select_ms = 0.0, mesh_ms = 0.0;  // LOD selection + culling; mesh extraction (wall)
+  double select_cpu_ms = 0.0, mesh_cpu_ms = 0.0;  // the same as this thread's CPU time
   bool sphere_mode = false;
   std::int64_t leaves_per_level[24] = {};
 };
