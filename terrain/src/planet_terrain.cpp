@@ -69,6 +69,9 @@ PlanetTerrain load_planet_terrain(const TerrainSources& s, const Lattice& lattic
   if (!albedo)
     albedo = std::make_shared<AlbedoSource>(
         AlbedoSource::from_palette(mars ? Palette::mars : Palette::earth));
+  if (earth)
+    if (auto p = dp.find("/usr/share/xplanet/images/night.jpg"))
+      out.night_lights = std::make_shared<AlbedoSource>(AlbedoSource::from_image(*p, -180.0));
   out.albedo_source = albedo->description();
   out.albedo = albedo;
   return out;

@@ -92,16 +92,25 @@ inline glm::dvec3 radial_on_plane(const glm::dvec3& p, const glm::dvec3& a, cons
   return p * (glm::dot(a, n) / den);
 }
 
+// Node keys: the four children of a node hash to four consecutive slots (the low bit of
+// ix and iy stay out of the mix), so a split's inserts and lookups share cache lines.
+struct SiblingHash {
+  std::uint64_t operator()(std::uint64_t k) const {
+    std::uint64_t sib = (k & 1) | ((k >> 20) & 2);
+    return (detail::MixHash{}(k & ~((std::uint64_t(1) << 21) | 1)) << 2) | sib;
+  }
+};
+
 struct TerrainLod::Impl {
   TerrainLod& self;
   std::vector<Tile> tiles;
   int a_max = 0;
   std::int64_t nx = 0, ny = 0;
   double R = 0, step_lat_rad = 0, step_lon_rad = 0;
-  detail::FlatMap<NodeEntry> nodes{1 << 14};
+  detail::FlatMap<NodeEntry, SiblingHash> nodes{1 << 14};
   detail::FlatMap<FineVertex> cache{1 << 16};
   detail::FlatMap<std::uint64_t> patch_index{1 << 12};  // key -> (patch << 32) | index
-  detail::FlatMap<std::uint8_t> leaves{1 << 12};
+  detail::FlatMap<std::uint8_t, SiblingHash> leaves{1 << 12};
   std::vector<std::uint64_t> worklist;
   std::uint32_t frame = 0;
   // Per-update camera state.

@@ -9,6 +9,7 @@
 #include "orrery/core/error.h"
 #include "orrery/core/image.h"
 #include "orrery/terrain/planet_terrain.h"
+#include "orrery/terrain/albedo.h"
 #include "test_util.h"
 
 using namespace orrery;
@@ -130,4 +131,20 @@ TEST(Elevation, ProceduralFallbackSaysSo) {
   EXPECT_TRUE(std::isfinite(h));
   s.require_data = true;
   EXPECT_THROW(load_planet_terrain(s, {}, dp), Error);
+}
+
+TEST(Elevation, EarthHasNightLightsAndSaysWhichDataItUsed) {
+  DataPath dp;
+  TerrainSources s;
+  s.require_data = true;
+  PlanetTerrain pt = load_planet_terrain(s, {}, dp);
+  EXPECT_NE(pt.elevation_source.find("ETOPO5"), std::string::npos) << pt.elevation_source;
+  ASSERT_TRUE(pt.night_lights) << "xplanet's night.jpg missing";
+  ASSERT_TRUE(pt.albedo->has_image());
+  // Blue Marble: the Sahara (lat 23, lon 10) is brighter than the Atlantic (lat 0, lon -30),
+  // which also checks the map's left edge is at -180.
+  glm::vec3 sahara = pt.albedo->sample(23, 10, 500, 0), ocean = pt.albedo->sample(0, -30, -4000, 0);
+  EXPECT_GT(sahara.r, 3 * ocean.r);
+  glm::vec3 lights = pt.night_lights->sample(40.7, -74.0, 0, 0), dark = pt.night_lights->sample(-40, -120, 0, 0);
+  EXPECT_GT(lights.r + lights.g, dark.r + dark.g);  // New York vs the South Pacific
 }

@@ -32,6 +32,9 @@ struct TerrainSources {
 struct PlanetTerrain {
   std::shared_ptr<const HeightField> height;
   std::shared_ptr<const AlbedoSource> albedo;
+  // Earth only: city lights for the night side (xplanet's night.jpg, linear RGB, same
+  // equirectangular layout as the albedo image); null when absent.
+  std::shared_ptr<const AlbedoSource> night_lights;
   std::string elevation_source;  // e.g. "ETOPO5 netCDF /usr/share/ferret-vis/data/etopo5.cdf"
   std::string albedo_source;
   double radius_m = 6371e3;

@@ -43,6 +43,8 @@ class TerrainService {
   const std::string& albedo_source() const { return albedo_source_; }
   // The colour map for per-fragment sampling (null for a palette).
   const AlbedoSource* albedo() const { return terrain_.albedo.get(); }
+  // Earth's city lights (emissive, linear RGB; same mapping as albedo()), else null.
+  const AlbedoSource* night_lights() const { return terrain_.night_lights.get(); }
   TerrainLod* lod() { return lod_.get(); }
   Entity planet() const { return planet_; }
 
