@@ -1,14 +1,18 @@
 // orrery run: runs a Lua scenario (docs/scripting.md). Headless with --frames N it steps
 // 1/fps of simulation time per frame and writes DIR/frame_00000.png, ... (same bytes on
-// every run); without --frames the script runs to its end.
+// every run); without --frames the script runs to its end, in a window if there is a display.
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 
 #include "command.h"
 #include "orrery/core/engine.h"
 #include "orrery/core/error.h"
 #include "orrery/core/file_util.h"
+#include "orrery/render/context.h"
 #include "orrery/scripting/script_host.h"
 
 namespace orrery::cli {
@@ -23,7 +27,50 @@ const char* kUsage =
     "  --width W, --height H   frame size (default 800x600)\n"
     "  --budget-s S  Lua time allowed before the script is stopped (default 60; 0 = none)\n"
     "  --allow-io    open Lua's io and os libraries and let the API write anywhere\n"
-    "  --headless    never open a window (this build always renders headlessly)\n";
+    "  --headless    never open a window (without it, a display plays the scenario in a window)\n";
+
+// With a display: the scenario plays in real time (simulation time follows the wall clock,
+// at most 0.1 s per frame) and the window stays open on the last frame until closed.
+int run_in_window(scripting::ScriptHost& host, Engine& engine, const std::filesystem::path& file, int width,
+                  int height) {
+  std::unique_ptr<render::Window> window;
+  try {
+    window = render::Window::create(width, height, "orrery run " + file.filename().string());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "orrery run: no window (%s); running headless\n", e.what());
+    scripting::RunResult r = host.run_file(file);
+    if (r.ok) r = host.drain_tasks();
+    if (!r.ok) std::fprintf(stderr, "orrery run: error: %s\n", r.error.c_str());
+    return r.ok ? kOk : kFailure;
+  }
+  host.use_context(*window);
+  scripting::RunResult r = host.start_file_task(file);
+  bool failed = !r.ok;
+  if (failed) std::fprintf(stderr, "orrery run: error: %s\n", r.error.c_str());
+  auto last = std::chrono::steady_clock::now();
+  while (!window->should_close()) {
+    window->poll_events();
+    auto now = std::chrono::steady_clock::now();
+    double dt = std::min(0.1, std::chrono::duration<double>(now - last).count());
+    last = now;
+    engine.update(dt);
+    if (!failed && host.has_tasks()) {
+      r = host.resume_tasks();
+      if (!r.ok) {
+        failed = true;  // the error is printed; the window keeps showing the scene
+        std::fprintf(stderr, "orrery run: error: %s\n", r.error.c_str());
+      }
+    }
+    int fw = 0, fh = 0;
+    window->framebuffer_size(fw, fh);
+    if (fw > 0 && fh > 0) {
+      host.render_frame(fw, fh, {}, 0.0);
+      host.present(fw, fh);
+      window->swap_buffers();
+    }
+  }
+  return failed ? kFailure : kOk;
+}
 
 int run_run(const std::vector<std::string>& argv) {
   Args args(argv, {"fps", "frames", "width", "height", "out", "budget-s", "data-path"},
@@ -58,6 +105,8 @@ int run_run(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "orrery run: error: %s\n", r.error.c_str());
     return kFailure;
   };
+  if (frames < 0 && !args.flag("headless") && std::getenv("DISPLAY") && *std::getenv("DISPLAY"))
+    return run_in_window(host, engine, file, width, height);
   if (frames < 0) {
     scripting::RunResult r = host.run_file(file);
     if (r.ok) r = host.drain_tasks();

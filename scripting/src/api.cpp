@@ -640,9 +640,16 @@ int api_preset(lua_State* L) {
   lua_setfield(L, -2, "name");
   push_preset_atmosphere(L, name);
   lua_setfield(L, -2, "atmosphere");
-  lua_createtable(L, 0, 1);
-  lua_pushnumber(L, engine_of(L).settings().terrain_pixel_error);
+  terrain::TerrainComponent tc = terrain::terrain_preset(name);
+  lua_createtable(L, 0, 4);
+  lua_pushstring(L, tc.sources.dem_path.c_str());
+  lua_setfield(L, -2, "elevation");
+  lua_pushstring(L, tc.sources.albedo_path.c_str());
+  lua_setfield(L, -2, "colour");
+  lua_pushnumber(L, tc.lod.pixel_error >= 0 ? tc.lod.pixel_error : engine_of(L).settings().terrain_pixel_error);
   lua_setfield(L, -2, "pixel_error");
+  lua_pushboolean(L, tc.sources.procedural_detail);
+  lua_setfield(L, -2, "procedural_detail");
   lua_setfield(L, -2, "terrain");
   return 1;
 }

@@ -34,6 +34,7 @@ struct ScriptHost::Impl {
 
   // Lazily created GL resources for orrery.render (headless).
   std::unique_ptr<render::GlContext> gl;
+  render::GlContext* host_context = nullptr;  // a window's, when the host gave one
   std::unique_ptr<render::Renderer> renderer;
 
   int prelude_ref = LUA_NOREF;  // table of the prelude's host entry points

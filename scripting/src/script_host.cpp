@@ -269,12 +269,13 @@ fs::path ScriptHost::Impl::output_path(const std::string& name, const char* what
 }
 
 render::Renderer& ScriptHost::Impl::ensure_renderer() {
-  if (!renderer) {
+  render::GlContext* ctx = host_context;
+  if (!ctx) {
     if (!gl) gl = render::GlContext::create_headless();
-    gl->make_current();
-    renderer = std::make_unique<render::Renderer>(engine, *gl);
+    ctx = gl.get();
   }
-  gl->make_current();
+  ctx->make_current();
+  if (!renderer) renderer = std::make_unique<render::Renderer>(engine, *ctx);
   return *renderer;
 }
 
@@ -355,6 +356,15 @@ bool ScriptHost::has_tasks() {
 
 void ScriptHost::render_frame(int width, int height, const fs::path& path, double dt_s) {
   impl_->render_frame(width, height, path, dt_s);
+}
+
+void ScriptHost::use_context(render::GlContext& context) {
+  if (impl_->renderer) throw ContractError("ScriptHost::use_context: call it before the first frame");
+  impl_->host_context = &context;
+}
+
+void ScriptHost::present(int framebuffer_width, int framebuffer_height) {
+  impl_->ensure_renderer().present(framebuffer_width, framebuffer_height);
 }
 
 void ScriptHost::interrupt() { impl_->interrupt_requested.store(true); }

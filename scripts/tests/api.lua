@@ -72,3 +72,11 @@ expect_true(orrery.help("camera.alt_m"):find("reference radius", 1, true), "help
 earth2.atmosphere = orrery.preset("mars").atmosphere
 expect_near(earth2.atmosphere.mie.g, orrery.preset("mars").atmosphere.mie.g, 1e-12, "assigned a whole atmosphere")
 expect_error(function() earth2.atmosphere = {mie = {g = 0.5}} end, "missing")
+
+-- The terrain: sources and pixel error, the same fields as orrery.preset(...).terrain.
+local t = orrery.preset("earth").terrain
+expect_true(type(t.elevation) == "string" and type(t.pixel_error) == "number", "preset terrain fields")
+local hilly = orrery.planet{name = "hilly", preset = "earth", terrain = {pixel_error = 2.5, procedural_detail = false}}
+expect_near(hilly.terrain.pixel_error, 2.5, 0, "terrain fields from the table")
+expect_true(hilly.terrain.procedural_detail == false)
+expect_error(function() hilly.terrain.pixel_error = 0 end, "terrain.pixel_error = 0 is outside [0.05, 100] px")

@@ -11,6 +11,10 @@
 
 #include "orrery/core/engine.h"
 
+namespace orrery::render {
+class GlContext;
+}
+
 namespace orrery::scripting {
 
 struct HostOptions {
@@ -63,6 +67,12 @@ class ScriptHost {
   // Runs one frame (engine.update(dt_s)), draws it headlessly at width x height and, when
   // path is not empty, writes it: PNG, or EXR when the name ends in .exr. Throws orrery::Error.
   void render_frame(int width, int height, const std::filesystem::path& path, double dt_s);
+
+  // Draw with the host's context (a window) instead of a headless one; call before the
+  // first frame. The host keeps ownership. present() copies the last frame to the
+  // context's default framebuffer.
+  void use_context(render::GlContext& context);
+  void present(int framebuffer_width, int framebuffer_height);
 
   void set_print(std::function<void(std::string_view)> print);
   const HostOptions& options() const;
