@@ -118,6 +118,7 @@ AtmosphereUniforms make_uniforms(const TableSet& t, Eq8Form eq8) {
 
 struct Evaluator::Impl {
   glsl::Shader paper, corrected;  // one per Eq. 8 form (atmosphere_eq8 uniform)
+  glsl::Shader* shader = nullptr;  // the constructor's form, for the GLSL-named entry points
 };
 
 Evaluator::Evaluator(const TableSet& tables, Eq8Form eq8) : impl_(new Impl), tables_(tables) {
@@ -135,12 +136,12 @@ Evaluator::Evaluator(const TableSet& tables, Eq8Form eq8) : impl_(new Impl), tab
   };
   setup(impl_->paper, Eq8Form::paper);
   setup(impl_->corrected, Eq8Form::corrected);
-  (void)eq8;
+  impl_->shader = eq8 == Eq8Form::paper ? &impl_->paper : &impl_->corrected;
 }
 
 Evaluator::~Evaluator() = default;
 
-const AtmosphereUniforms& Evaluator::uniforms() const { return impl_->corrected; }
+const AtmosphereUniforms& Evaluator::uniforms() const { return *impl_->shader; }
 
 static AtmosphereScattering convert(const AtmosphereScattering& s) { return s; }
 
@@ -166,35 +167,35 @@ EvaluatorResult Evaluator::evaluate_ray(double r, double mu, double mu_s, double
 }
 
 AtmosphereScattering Evaluator::sky_radiance(float r, float mu, float mu_s, float nu) const {
-  return convert(impl_->corrected.sky_radiance(r, mu, mu_s, nu));
+  return convert(impl_->shader->sky_radiance(r, mu, mu_s, nu));
 }
 AtmosphereScattering Evaluator::segment_radiance(float r, float mu, float mu_s, float nu,
                                                  float d) const {
-  return convert(impl_->corrected.segment_radiance(r, mu, mu_s, nu, d));
+  return convert(impl_->shader->segment_radiance(r, mu, mu_s, nu, d));
 }
 glm::vec3 Evaluator::view_transmittance(float r, float mu, float d) const {
-  return impl_->corrected.view_transmittance(r, mu, d);
+  return impl_->shader->view_transmittance(r, mu, d);
 }
 glm::vec3 Evaluator::transmittance_to_top(float r, float mu) const {
-  return impl_->corrected.transmittance_to_top(r, mu);
+  return impl_->shader->transmittance_to_top(r, mu);
 }
 glm::vec3 Evaluator::transmittance_to_sun(float r, float mu_s) const {
-  return impl_->corrected.transmittance_to_sun(r, mu_s);
+  return impl_->shader->transmittance_to_sun(r, mu_s);
 }
 glm::vec3 Evaluator::ground_radiance(float r_g, float mu_s_g, float normal_dot_sun,
                                      float albedo) const {
-  return impl_->corrected.ground_radiance(r_g, mu_s_g, normal_dot_sun, albedo);
+  return impl_->shader->ground_radiance(r_g, mu_s_g, normal_dot_sun, albedo);
 }
 glm::vec3 Evaluator::terrain_radiance(float r, float mu, float mu_s, float nu, float d,
                                       float normal_dot_sun, float albedo) const {
-  return impl_->corrected.terrain_radiance(r, mu, mu_s, nu, d, normal_dot_sun, albedo);
+  return impl_->shader->terrain_radiance(r, mu, mu_s, nu, d, normal_dot_sun, albedo);
 }
 glm::vec3 Evaluator::scattering_uvw(float r, float mu, float mu_s, bool hits_ground,
                                     bool outside) const {
-  return impl_->corrected.scattering_uvw(r, mu, mu_s, hits_ground, outside);
+  return impl_->shader->scattering_uvw(r, mu, mu_s, hits_ground, outside);
 }
 glm::vec2 Evaluator::transmittance_uv(float r, float mu) const {
-  return impl_->corrected.transmittance_uv(r, mu);
+  return impl_->shader->transmittance_uv(r, mu);
 }
 
 }  // namespace orrery::atmosphere

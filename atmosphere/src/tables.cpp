@@ -284,7 +284,7 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
   const ReferenceIntegrator medium(p);
   const TransmittanceSampler sampler{trans, g};
   const bool paper = spec.parameterisation == Parameterisation::paper;
-  const int n = spec.samples, fine = 4 * spec.samples;
+  const int n = spec.samples, fine = 2 * spec.samples + 16;
 
   // Sun angles of the table (y), shared by all rays.
   std::vector<double> mu_s_of(s.size_s);
@@ -396,7 +396,8 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
       const float* row0;
       const float* row1;
       float fy;
-      float ar[3], am[3];
+      alignas(16) float ar[4];
+      alignas(16) float am[4];
     };
     std::vector<Node> nodes(n);
     const int tw = trans.width;
@@ -418,6 +419,7 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
         nd.ar[c] = float(a_r[q][c]);
         nd.am[c] = float(a_m[q][c]);
       }
+      nd.ar[3] = nd.am[3] = 0.0f;  // alpha: lets the 4-wide loop below vectorise
     }
 
     const double sin_v = safe_sqrt(1.0 - mu * mu);
@@ -435,7 +437,8 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
       // The sun in the view's vertical plane, on the view's side (flaw A).
       const double nu = mu * mu_s + sin_v * safe_sqrt(1.0 - mu_s * mu_s);
       const float mu_s_f = float(mu_s), nu_f = float(nu);
-      float sum_r[3] = {0.0f, 0.0f, 0.0f}, sum_m[3] = {0.0f, 0.0f, 0.0f};
+      alignas(16) float sum_r[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+      alignas(16) float sum_m[4] = {0.0f, 0.0f, 0.0f, 0.0f};
       for (int q = 0; q < n; ++q) {
         const Node& nd = nodes[q];
         float mu_s_q = mu_s_f * ca[q] + nu_f * cb[q];
@@ -453,7 +456,7 @@ ScatteringTable build_scattering(const AtmosphereParameters& p, const TableSpec&
         float fx = x - float(xi);
         const float* a0 = nd.row0 + 4 * xi;
         const float* a1 = nd.row1 + 4 * xi;
-        for (int c = 0; c < 3; ++c) {
+        for (int c = 0; c < 4; ++c) {  // RGBA texels: one 4-wide vector
           float lo = a0[c] + fx * (a0[c + 4] - a0[c]);
           float hi = a1[c] + fx * (a1[c + 4] - a1[c]);
           float ts = lo + nd.fy * (hi - lo);

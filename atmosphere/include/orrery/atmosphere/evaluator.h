@@ -50,7 +50,8 @@ struct EvaluatorResult {
 
 class Evaluator {
  public:
-  // Keeps the tables alive (shared_ptr) for its lifetime.
+  // Keeps the tables alive (shared_ptr) for its lifetime. eq8 is the atmosphere_eq8 the
+  // GLSL-named entry points below use (evaluate_ray takes its own).
   explicit Evaluator(const TableSet& tables, Eq8Form eq8 = Eq8Form::corrected);
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;

@@ -38,7 +38,7 @@ struct TableSizes {
 struct TableSpec {
   TableSizes sizes;
   Parameterisation parameterisation = Parameterisation::improved;
-  int samples = 128;                // per view ray (scattering); cost is linear in it
+  int samples = 64;                 // per view ray (scattering); cost is linear in it
   int transmittance_samples = 128;  // per transmittance texel
   unsigned threads = 0;             // 0 = all cores; never changes the bytes
 };
