@@ -2,6 +2,7 @@
 // wait, spawn, path (the last few from the prelude). Names are fixed by issue 6.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include <glm/geometric.hpp>
@@ -9,12 +10,17 @@
 #include "bindings.h"
 #include "host_impl.h"
 #include "lua_util.h"
+#include "orrery/atmosphere/atmosphere_system.h"
 #include "orrery/atmosphere/parameters.h"
+#include "orrery/core/hash.h"
 #include "orrery/core/components.h"
 #include "orrery/core/geo.h"
 #include "orrery/core/image.h"
 #include "orrery/render/renderer.h"
 #include "orrery/render/scene.h"
+#include "orrery/terrain/gltf_export.h"
+#include "orrery/terrain/terrain_system.h"
+#include "planet_atmosphere.h"
 
 namespace orrery::scripting {
 
@@ -33,7 +39,8 @@ Property pose_property(const char* name, const char* unit, double lo, double hi,
   p.max = hi;
   p.doc = doc;
   p.get = [](lua_State* L, Entity e) {
-    lua_pushnumber(L, scene::camera_pose(engine_of(L), e).*Field);
+    double v = scene::camera_pose(engine_of(L), e).*Field;
+    lua_pushnumber(L, std::fabs(v) < 1e-9 ? 0.0 : v);  // no -1e-14 noise from the round trip
   };
   p.set = [](lua_State* L, Entity e, int idx) {
     Engine& engine = engine_of(L);
@@ -289,6 +296,55 @@ ObjectType make_settings_type() {
 
 // --- planet -----------------------------------------------------------------------------
 
+std::string hex(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+template <class V>
+void hash_vector(Hasher& h, const V& v) {
+  h.bytes(v.data(), v.size() * sizeof(v[0]));
+}
+
+// Generations count rebuilds; the checksum is of the bytes, so a test can tell that
+// skipped work really did not happen (not only that a counter says so).
+void push_planet_tables(lua_State* L, Entity e) {
+  const auto* service = engine_of(L).try_service<atmosphere::AtmosphereTables>();
+  const atmosphere::PlanetTables* pt = service ? service->find(e) : nullptr;
+  if (!pt) {
+    lua_pushnil(L);
+    return;
+  }
+  auto entry = [&](const char* name, std::uint64_t generation, std::uint64_t key, std::uint64_t checksum) {
+    lua_createtable(L, 0, 3);
+    lua_pushinteger(L, static_cast<lua_Integer>(generation));
+    lua_setfield(L, -2, "generation");
+    lua_pushstring(L, hex(key).c_str());
+    lua_setfield(L, -2, "key");
+    lua_pushstring(L, hex(checksum).c_str());
+    lua_setfield(L, -2, "checksum");
+    lua_setfield(L, -2, name);
+  };
+  lua_createtable(L, 0, 3);
+  if (pt->transmittance) {
+    Hasher h;
+    hash_vector(h, pt->transmittance->rgba);
+    entry("transmittance", pt->transmittance_generation, pt->transmittance->key, h.digest());
+  }
+  if (pt->scattering) {
+    Hasher h;
+    hash_vector(h, pt->scattering->rayleigh_rgba);
+    hash_vector(h, pt->scattering->mie_rgba);
+    entry("scattering", pt->scattering_generation, pt->scattering->key, h.digest());
+  }
+  if (pt->phase) {
+    Hasher h;
+    hash_vector(h, pt->phase->rg);
+    entry("phase", pt->phase_generation, pt->phase->key, h.digest());
+  }
+}
+
 ObjectType make_planet_type() {
   ObjectType t;
   t.name = "planet";
@@ -334,13 +390,50 @@ ObjectType make_planet_type() {
   active.writable = false;
   active.doc = "whether this planet is the one rendered";
   active.get = [](lua_State* L, Entity e) { lua_pushboolean(L, scene::active_planet(engine_of(L)) == e); };
-  t.properties = {name, preset, radius, atmo, terrain, active};
+  Property tables;
+  tables.name = "tables";
+  tables.type = PropType::object;
+  tables.writable = false;
+  tables.doc = "the planet's precomputed tables: {transmittance =, scattering =, phase =}, each "
+               "{generation =, key =, checksum =} (nil before the first frame)";
+  tables.get = [](lua_State* L, Entity e) { push_planet_tables(L, e); };
+  t.properties = {name, preset, radius, atmo, terrain, active, tables};
   t.methods = {
       {"activate", "planet:activate()", "makes this the active planet"},
       {"destroy", "planet:destroy()", "removes the planet; the handle becomes stale"},
       {"set", "planet:set{atmosphere = ...}", "writes several fields"},
   };
   return t;
+}
+
+// The planet's TerrainComponent, created from its preset on first write.
+const terrain::TerrainComponent& terrain_of(Engine& engine, Entity planet) {
+  Registry& reg = engine.registry();
+  if (!reg.has<terrain::TerrainComponent>(planet))
+    reg.emplace<terrain::TerrainComponent>(planet, terrain::terrain_preset(reg.get<Planet>(planet).preset));
+  return reg.get<terrain::TerrainComponent>(planet);
+}
+
+template <class Fn>
+void patch_terrain(Engine& engine, Entity planet, Fn&& fn) {
+  terrain_of(engine, planet);
+  engine.registry().patch<terrain::TerrainComponent>(planet, std::forward<Fn>(fn));
+}
+
+template <std::string terrain::TerrainSources::*Field>
+Property terrain_string(const char* name, const char* doc) {
+  Property p;
+  p.name = name;
+  p.type = PropType::string;
+  p.doc = doc;
+  p.get = [](lua_State* L, Entity e) {
+    lua_pushstring(L, (terrain_of(engine_of(L), e).sources.*Field).c_str());
+  };
+  p.set = [](lua_State* L, Entity e, int idx) {
+    std::string v = lua_tostring(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& t) { t.sources.*Field = v; });
+  };
+  return p;
 }
 
 ObjectType make_terrain_type() {
@@ -352,17 +445,37 @@ ObjectType make_terrain_type() {
   pe.unit = "px";
   pe.min = 0.05;
   pe.max = 100;
-  pe.doc = "screen-space error of the LOD (scene-wide setting)";
-  pe.get = [](lua_State* L, Entity) { lua_pushnumber(L, engine_of(L).settings().terrain_pixel_error); };
-  pe.set = [](lua_State* L, Entity, int idx) {
-    double v = lua_tonumber(L, idx);
-    engine_of(L).patch_settings([&](SceneSettings& s) { s.terrain_pixel_error = v; });
+  pe.doc = "screen-space error of the LOD (default: orrery.settings.terrain_pixel_error)";
+  pe.get = [](lua_State* L, Entity e) {
+    double v = terrain_of(engine_of(L), e).lod.pixel_error;
+    lua_pushnumber(L, v >= 0 ? v : engine_of(L).settings().terrain_pixel_error);
   };
-  t.properties = {pe};
+  pe.set = [](lua_State* L, Entity e, int idx) {
+    double v = lua_tonumber(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& c) { c.lod.pixel_error = v; });
+  };
+  Property detail;
+  detail.name = "procedural_detail";
+  detail.type = PropType::boolean;
+  detail.doc = "fBm detail below the data's resolution";
+  detail.get = [](lua_State* L, Entity e) {
+    lua_pushboolean(L, terrain_of(engine_of(L), e).sources.procedural_detail);
+  };
+  detail.set = [](lua_State* L, Entity e, int idx) {
+    bool v = lua_toboolean(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& c) { c.sources.procedural_detail = v; });
+  };
+  t.properties = {
+      terrain_string<&terrain::TerrainSources::dem_path>(
+          "elevation", "elevation source: a DEM file (.png, .img, .cdf/.nc); \"\" = the preset's data"),
+      terrain_string<&terrain::TerrainSources::albedo_path>(
+          "colour", "colour source: an RGB image; \"\" = the preset's colour map"),
+      pe, detail};
   t.methods = {{"export_gltf",
                 "terrain:export_gltf{lat_deg =, lon_deg =, size_m =, spacing_m = or pixel_error =, "
                 "skirts = false, out = \"patch.glb\"}",
-                "writes a terrain patch as binary glTF (same options as orrery export-gltf)"}};
+                "writes a terrain patch as binary glTF (same options as orrery export-gltf)"},
+               {"set", "terrain:set{field = value, ...}", "writes several fields"}};
   return t;
 }
 
@@ -416,9 +529,57 @@ int entity_destroy(lua_State* L) {
 }
 
 int terrain_export_gltf(lua_State* L) {
-  check_handle(L, 1, terrain_type(), "terrain:export_gltf: self");
-  // TODO(terrain): bind terrain::export_gltf once terrain/ publishes it.
-  lua::raise(L, "terrain:export_gltf: the terrain module has no glTF exporter in this build yet");
+  ScriptHost::Impl& h = host_of(L);
+  Handle& self = check_handle(L, 1, terrain_type(), "terrain:export_gltf: self");
+  if (!lua_istable(L, 2))
+    lua::raise(L, "terrain:export_gltf: expected {lat_deg =, lon_deg =, size_m =, spacing_m = or pixel_error =, "
+                  "skirts =, out =}");
+  terrain::GltfExportOptions o;
+  o.sources = terrain_of(h.engine, self.entity).sources;
+  struct Num {
+    const char* name;
+    double* field;
+    double lo, hi;
+  };
+  const Num nums[] = {{"lat_deg", &o.lat_deg, -90, 90},         {"lon_deg", &o.lon_deg, -360, 360},
+                      {"size_m", &o.size_m, 1, 1e7},            {"spacing_m", &o.spacing_m, 0, 1e6},
+                      {"pixel_error", &o.pixel_error, 0, 1000}};
+  for (const auto& key : lua::string_keys(L, 2)) {
+    bool known = key == "skirts" || key == "out";
+    for (const auto& n : nums) known = known || key == n.name;
+    if (!known)
+      lua::raise(L, "terrain:export_gltf: unknown option '" + key +
+                        "'; options: lat_deg, lon_deg, size_m, spacing_m, pixel_error, skirts, out");
+  }
+  for (const auto& n : nums) {
+    if (lua_getfield(L, 2, n.name) != LUA_TNIL) {
+      std::string what = std::string("terrain:export_gltf: ") + n.name;
+      double v = lua::check_finite(L, -1, what.c_str());
+      if (v < n.lo || v > n.hi)
+        lua::raise(L, what + " = " + lua::format_number(v) + " is outside [" + lua::format_number(n.lo) + ", " +
+                          lua::format_number(n.hi) + "]");
+      *n.field = v;
+    }
+    lua_pop(L, 1);
+  }
+  if (o.spacing_m > 0 && o.pixel_error > 0)
+    lua::raise(L, "terrain:export_gltf: give spacing_m or pixel_error, not both");
+  if (lua_getfield(L, 2, "skirts") != LUA_TNIL) {
+    if (!lua_isboolean(L, -1)) lua::raise(L, "terrain:export_gltf: skirts must be true or false");
+    o.skirts = lua_toboolean(L, -1);
+  }
+  lua_pop(L, 1);
+  std::string out = "patch.glb";
+  if (lua_getfield(L, 2, "out") != LUA_TNIL) out = lua::check_string(L, -1, "terrain:export_gltf: out");
+  lua_pop(L, 1);
+  o.out = h.output_path(out, "terrain:export_gltf: out");
+  terrain::validate(o);
+  {
+    BudgetPause pause(h);
+    terrain::export_gltf(o, h.engine.data_path());
+  }
+  lua_pushstring(L, o.out.string().c_str());
+  return 1;
 }
 
 // --- functions --------------------------------------------------------------------------
@@ -427,6 +588,7 @@ int api_planet(lua_State* L) {
   Engine& engine = engine_of(L);
   if (lua_type(L, 1) == LUA_TSTRING) {
     Entity e = scene::create_planet(engine, lua_tostring(L, 1));
+    ensure_planet_atmosphere(engine, e);
     push_handle(L, e, planet_type());
     return 1;
   }
@@ -452,6 +614,7 @@ int api_planet(lua_State* L) {
   }
   lua_pop(L, 1);
   Entity e = scene::create_planet(engine, preset);
+  ensure_planet_atmosphere(engine, e);
   if (!name.empty()) engine.registry().patch<Planet>(e, [&](Planet& p) { p.name = name; });
   if (lua_getfield(L, 1, "atmosphere") != LUA_TNIL) assign_atmosphere(L, e, lua_gettop(L));
   lua_pop(L, 1);
@@ -477,9 +640,16 @@ int api_preset(lua_State* L) {
   lua_setfield(L, -2, "name");
   push_preset_atmosphere(L, name);
   lua_setfield(L, -2, "atmosphere");
-  lua_createtable(L, 0, 1);
-  lua_pushnumber(L, engine_of(L).settings().terrain_pixel_error);
+  terrain::TerrainComponent tc = terrain::terrain_preset(name);
+  lua_createtable(L, 0, 4);
+  lua_pushstring(L, tc.sources.dem_path.c_str());
+  lua_setfield(L, -2, "elevation");
+  lua_pushstring(L, tc.sources.albedo_path.c_str());
+  lua_setfield(L, -2, "colour");
+  lua_pushnumber(L, tc.lod.pixel_error >= 0 ? tc.lod.pixel_error : engine_of(L).settings().terrain_pixel_error);
   lua_setfield(L, -2, "pixel_error");
+  lua_pushboolean(L, tc.sources.procedural_detail);
+  lua_setfield(L, -2, "procedural_detail");
   lua_setfield(L, -2, "terrain");
   return 1;
 }
@@ -559,7 +729,8 @@ int api_sun(lua_State* L) {
     lua_pop(L, 1);
     bool has_angles = false;
     for (const char* k : {"zenith_deg", "azimuth_deg"}) {
-      has_angles = has_angles || lua_getfield(L, 1, k) != LUA_TNIL;
+      bool present = lua_getfield(L, 1, k) != LUA_TNIL;
+      has_angles = has_angles || present;
       lua_pop(L, 1);
     }
     if (has_dir && has_angles)
@@ -841,6 +1012,50 @@ int internal_traceback(lua_State* L) {
   return 1;
 }
 
+// internal.resume(task, tasks, by_co): resumes task.co once; removes the task from both
+// tables when it ends or fails; a failure raises its message with the task's traceback.
+int internal_resume(lua_State* L) {
+  lua_getfield(L, 1, "co");
+  lua_State* co = lua_tothread(L, -1);
+  if (!co) return 0;
+  int nres = 0;
+  int status = lua_resume(co, L, 0, &nres);
+  if (status == LUA_YIELD) {
+    lua_pop(co, nres);
+    return 0;
+  }
+  std::string error;
+  if (status != LUA_OK) {
+    const char* m = lua_tostring(co, -1);
+    luaL_traceback(L, co, m ? m : "(error object is not a string)", 0);
+    error = lua_tostring(L, -1);
+    lua_pop(L, 1);
+  }
+  // Remove: by_co[co] = nil; table.remove(tasks, i) for the task.
+  lua_pushvalue(L, 4);
+  lua_pushnil(L);
+  lua_rawset(L, 3);
+  lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L, 2));
+  for (lua_Integer i = 1; i <= n; ++i) {
+    lua_rawgeti(L, 2, i);
+    bool same = lua_rawequal(L, -1, 1);
+    lua_pop(L, 1);
+    if (!same) continue;
+    for (lua_Integer j = i; j < n; ++j) {
+      lua_rawgeti(L, 2, j + 1);
+      lua_rawseti(L, 2, j);
+    }
+    lua_pushnil(L);
+    lua_rawseti(L, 2, n);
+    break;
+  }
+  if (!error.empty()) {
+    lua_pushlstring(L, error.data(), error.size());
+    lua_error(L);
+  }
+  return 0;
+}
+
 int internal_methods(lua_State* L) {
   std::string name = luaL_checkstring(L, 1);
   for (const ObjectType* t : {&planet_type(), &camera_type(), &sun_type(), &settings_type(), &terrain_type()})
@@ -922,6 +1137,7 @@ void install_api(ScriptHost::Impl& h) {
       {"raise", internal_raise},
       {"traceback", internal_traceback},
       {"methods", internal_methods},
+      {"resume", internal_resume},
       {"fps", internal_fps},
       {"camera_pose_fields", [](lua_State* s) -> int {
          lua_newtable(s);

@@ -34,11 +34,13 @@ struct ScriptHost::Impl {
 
   // Lazily created GL resources for orrery.render (headless).
   std::unique_ptr<render::GlContext> gl;
+  render::GlContext* host_context = nullptr;  // a window's, when the host gave one
   std::unique_ptr<render::Renderer> renderer;
 
   int prelude_ref = LUA_NOREF;  // table of the prelude's host entry points
 
   void begin_run();
+  void end_run();
   // Calls the function on top of the stack with nargs under the traceback handler.
   RunResult call(int nargs);
   RunResult load_file(const std::filesystem::path& file);  // pushes the chunk on success

@@ -58,8 +58,11 @@ void budget_hook(lua_State* L, lua_Debug*) {
                     lua::format_number(h.options.budget_s) + " s (change it with --budget-s)";
     }
   }
-  // Sticky: a script that catches the error with pcall is stopped again right away.
+  // Sticky: a script that catches the error with pcall is stopped again at its very next
+  // instruction (count 1), so no pcall loop can swallow it.
   if (!h.tripped.empty()) {
+    lua_sethook(L, budget_hook, LUA_MASKCOUNT, 1);
+    if (h.L != L) lua_sethook(h.L, budget_hook, LUA_MASKCOUNT, 1);
     std::string msg = h.tripped + " (" + lua::where(L) + ")";
     lua_pushlstring(L, msg.data(), msg.size());
     lua_error(L);
@@ -105,6 +108,7 @@ int sandboxed_print(lua_State* L) {
 // load() that only accepts text chunks, whatever mode the caller asks for.
 int sandboxed_load(lua_State* L) {
   int n = lua_gettop(L);
+  lua_settop(L, 4);  // chunk, chunkname, mode, env (nil when absent)
   lua_pushvalue(L, lua_upvalueindex(1));
   lua_pushvalue(L, 1);
   lua_pushvalue(L, 2);
@@ -187,6 +191,7 @@ ScriptHost::Impl::~Impl() {
 }
 
 void ScriptHost::Impl::begin_run() {
+  if (!tripped.empty()) lua_sethook(L, budget_hook, LUA_MASKCOUNT, kHookEvery);
   interrupt_requested.store(false);
   tripped.clear();
   instructions = 0;
@@ -207,7 +212,14 @@ RunResult ScriptHost::Impl::call(int nargs) {
     lua_pop(L, 1);
   }
   lua_remove(L, func);
+  end_run();
   return r;
+}
+
+void ScriptHost::Impl::end_run() {
+  // The budget is sticky only within a run: nothing may trip outside a protected call.
+  if (!tripped.empty()) lua_sethook(L, budget_hook, LUA_MASKCOUNT, kHookEvery);
+  tripped.clear();
 }
 
 RunResult ScriptHost::Impl::load_file(const fs::path& file) {
@@ -257,12 +269,13 @@ fs::path ScriptHost::Impl::output_path(const std::string& name, const char* what
 }
 
 render::Renderer& ScriptHost::Impl::ensure_renderer() {
-  if (!renderer) {
+  render::GlContext* ctx = host_context;
+  if (!ctx) {
     if (!gl) gl = render::GlContext::create_headless();
-    gl->make_current();
-    renderer = std::make_unique<render::Renderer>(engine, *gl);
+    ctx = gl.get();
   }
-  gl->make_current();
+  ctx->make_current();
+  if (!renderer) renderer = std::make_unique<render::Renderer>(engine, *ctx);
   return *renderer;
 }
 
@@ -334,6 +347,7 @@ bool ScriptHost::has_tasks() {
   lua_rawgeti(L, LUA_REGISTRYINDEX, impl_->prelude_ref);
   lua_getfield(L, -1, "task_count");
   lua_remove(L, -2);
+  impl_->end_run();
   lua_call(L, 0, 1);  // task_count cannot fail
   bool any = lua_tointeger(L, -1) > 0;
   lua_pop(L, 1);
@@ -342,6 +356,15 @@ bool ScriptHost::has_tasks() {
 
 void ScriptHost::render_frame(int width, int height, const fs::path& path, double dt_s) {
   impl_->render_frame(width, height, path, dt_s);
+}
+
+void ScriptHost::use_context(render::GlContext& context) {
+  if (impl_->renderer) throw ContractError("ScriptHost::use_context: call it before the first frame");
+  impl_->host_context = &context;
+}
+
+void ScriptHost::present(int framebuffer_width, int framebuffer_height) {
+  impl_->ensure_renderer().present(framebuffer_width, framebuffer_height);
 }
 
 void ScriptHost::interrupt() { impl_->interrupt_requested.store(true); }
