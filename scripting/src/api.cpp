@@ -827,10 +827,7 @@ int api_step(lua_State* L) {
     if (dt < 0 || dt > 86400)
       lua::raise(L, "orrery.step: dt_s = " + lua::format_number(dt) + " is outside [0, 86400] s");
   }
-  {
-    BudgetPause pause(h);
-    h.engine.update(dt);
-  }
+  h.engine.update(dt);  // counted in the budget, so an endless step loop is stopped too
   push_stats(L);
   return 1;
 }
@@ -995,10 +992,9 @@ int internal_sim_time(lua_State* L) {
 }
 
 int internal_step(lua_State* L) {
-  ScriptHost::Impl& h = host_of(L);
-  double dt = lua_tonumber(L, 1);
-  BudgetPause pause(h);
-  h.engine.update(dt);
+  // Counted in the budget (unlike render and export), so wait(1e9) or an endless task
+  // stops with the budget error instead of stepping for ever.
+  host_of(L).engine.update(lua_tonumber(L, 1));
   return 0;
 }
 

@@ -127,3 +127,14 @@ TEST(Host, ErrorsCarryFileLineAndTraceback) {
   EXPECT_TRUE(has(r.error, "stack traceback")) << r.error;
   EXPECT_TRUE(has(r.error, "scripts/x.lua:2")) << r.error;
 }
+
+TEST(Budget, HugeWaitsAndStepLoopsAreStoppedToo) {
+  Engine engine;
+  ScriptHost host(engine, quiet(0.3));
+  RunResult r = host.run_string("wait(1e9)");
+  ASSERT_FALSE(r.ok);
+  EXPECT_TRUE(has(r.error, "time budget")) << r.error;
+  r = host.run_string("while true do orrery.step(0) end");
+  ASSERT_FALSE(r.ok);
+  EXPECT_TRUE(has(r.error, "time budget")) << r.error;
+}
