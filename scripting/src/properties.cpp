@@ -214,6 +214,21 @@ void register_type(lua_State* L, const ObjectType& t,
     lua_pushcfunction(L, fn);
     lua_setfield(L, -2, name.c_str());
   }
+  // help(cam.activate) finds the method's doc like any API function's.
+  lua_getfield(L, LUA_REGISTRYINDEX, "orrery.docs");
+  if (lua_istable(L, -1)) {
+    for (const auto& m : t.methods) {
+      lua_getfield(L, -2, m.name.c_str());
+      if (lua_isfunction(L, -1)) {
+        std::string text = m.signature + "\n  " + m.doc + "\n";
+        lua_pushstring(L, text.c_str());
+        lua_rawset(L, -3);
+      } else {
+        lua_pop(L, 1);
+      }
+    }
+  }
+  lua_pop(L, 1);
   lua_setfield(L, -2, "__methods");
   lua_pop(L, 1);
 }

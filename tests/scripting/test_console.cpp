@@ -65,6 +65,9 @@ TEST_F(ConsoleTest, HelpDescribesTheApi) {
   console.submit("cam = orrery.camera{alt_m = 3000}");
   out = console.submit("help(cam)");
   EXPECT_TRUE(has(out, "alt_m") && has(out, "[-100000, 1000000000000] m")) << out;
+  EXPECT_TRUE(has(console.submit("help(cam.activate)"), "makes this the active camera"));
+  EXPECT_TRUE(has(console.submit("help(wait)"), "simulation time"));
+  EXPECT_TRUE(has(console.submit("help('atmosphere.mie.g')"), "[-0.999, 0.999]"));
 }
 
 TEST_F(ConsoleTest, CompletesToTheLongestCommonPrefix) {
