@@ -13,3 +13,6 @@ orrery.render{width = 64, height = 48}
 expect_true(orrery.stats().backend_draw_calls > before, "orrery.render draws")
 expect_error(function() orrery.render{0, 48} end, "width = 0 is outside [1, 16384]")
 expect_error(function() orrery.render{64, 48, out = 5} end, "out must be a string")
+-- HDR output: OpenEXR when the name ends in .exr (tests/scripting/cli_scripting.sh reads it back).
+local exr = orrery.render{16, 12, out = "render_test.exr"}
+expect_true(exr:find("render_test.exr", 1, true) ~= nil, "writes EXR")

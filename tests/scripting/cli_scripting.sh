@@ -55,6 +55,31 @@ for f in frame_00000.png frame_00001.png frame_00002.png; do
   cmp -s "$tmp/a/$f" "$tmp/b/$f" || fail "$f differs between runs"
 done
 [ -f "$tmp/a/frame_00003.png" ] && fail "wrote more frames than asked"
+# orrery.render{out = "x.exr"}: a valid uncompressed float EXR of the right size.
+"$orrery" test "$(cd "$(dirname "$0")/../.." && pwd)/scripts/tests/render.lua" --out "$tmp/r" > /dev/null || fail "render.lua"
+python3 - "$tmp/r/render_test.exr" <<'PY' || fail "render_test.exr is not a valid EXR"
+import struct, sys
+d = open(sys.argv[1], "rb").read()
+assert struct.unpack("<i", d[:4])[0] == 20000630 and d[4] == 2
+i, attrs = 8, {}
+while d[i] != 0:
+    name_end = d.index(b"\0", i); name = d[i:name_end].decode()
+    type_end = d.index(b"\0", name_end + 1)
+    size = struct.unpack("<i", d[type_end + 1:type_end + 5])[0]
+    attrs[name] = d[type_end + 5:type_end + 5 + size]
+    i = type_end + 5 + size
+x0, y0, x1, y1 = struct.unpack("<4i", attrs["dataWindow"])
+w, h = x1 - x0 + 1, y1 - y0 + 1
+assert (w, h) == (16, 12), (w, h)
+assert attrs["compression"] == b"\0"
+offsets = struct.unpack("<%dQ" % h, d[i + 1:i + 1 + 8 * h])
+y, n = struct.unpack("<2i", d[offsets[-1]:offsets[-1] + 8])
+assert y == h - 1 and n == w * 4 * 4 and offsets[-1] + 8 + n == len(d)
+import math
+for o in offsets:
+    assert all(math.isfinite(v) for v in struct.unpack("<%df" % (w * 4), d[o + 8:o + 8 + n]))
+PY
+
 # docs/scripting.md's reference is what the property tables say (regenerate with
 # scripts/gen_api_reference.lua when this fails).
 src="$(cd "$(dirname "$0")/../.." && pwd)"
