@@ -122,14 +122,18 @@ std::string Console::submit(const std::string& line_in) {
     std::string t = trim(line);
     if (t.empty()) return "";
     if (t == "help") t = "help()";
-    if (t[0] == '=') t = "return " + t.substr(1);  // lua 5.1's "=expr"
+    bool eq = t[0] == '=';  // lua 5.1's "=expr"
+    if (eq) t = t.substr(1);
     // A bare expression prints its values: try "return <line>" first, like lua.c.
-    std::string ret = "return " + t + ";";
+    // Through an identity C function (the chunk's first argument) rather than `return
+    // <expr>`, so a Lua call is not a tail call: the console's frame stays on the stack and
+    // error messages can say "console:1". No global is involved, so shadowing none breaks it.
+    std::string ret = "local __values = ... return __values(" + t + ")";
     if (luaL_loadbufferx(L, ret.data(), ret.size(), kChunkName, "t") == LUA_OK) {
       loaded = true;
     } else {
       lua_pop(L, 1);
-      line = t;
+      line = eq ? "return " + t : t;
     }
   }
   std::string chunk = pending_.empty() ? line : pending_ + "\n" + line;
@@ -151,7 +155,12 @@ std::string Console::submit(const std::string& line_in) {
   h.begin_run();
   lua_pushcfunction(L, traceback_handler);
   lua_insert(L, base + 1);
-  status = lua_pcall(L, 0, LUA_MULTRET, base + 1);
+  int nargs = 0;
+  if (loaded) {
+    lua_pushcfunction(L, [](lua_State* s) -> int { return lua_gettop(s); });
+    nargs = 1;
+  }
+  status = lua_pcall(L, nargs, LUA_MULTRET, base + 1);
   if (status != LUA_OK) {
     const char* m = lua_tostring(L, -1);
     out += m ? m : "(error object is not a string)";

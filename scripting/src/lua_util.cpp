@@ -15,11 +15,12 @@ std::string where(lua_State* L) {
     if (ar.currentline > 0 && std::strcmp(ar.short_src, "[orrery]") != 0)
       return std::string(ar.short_src) + ":" + std::to_string(ar.currentline);
   }
-  return "?";
+  return "";  // only the API's own frames (e.g. after a tail call)
 }
 
 void raise(lua_State* L, const std::string& message) {
-  std::string full = message + " (" + where(L) + ")";
+  std::string w = where(L);
+  std::string full = w.empty() ? message : message + " (" + w + ")";
   lua_pushlstring(L, full.data(), full.size());
   lua_error(L);
   std::terminate();  // lua_error never returns

@@ -55,6 +55,11 @@ TEST_F(ConsoleTest, ErrorsPrintATracebackAndAreNotFatal) {
   EXPECT_TRUE(has(console.submit("x = = 1"), "unexpected symbol"));
   EXPECT_TRUE(has(console.submit("nil + 1"), "arithmetic"));
   EXPECT_EQ(console.submit("=2*3"), "6\n");
+  // API errors in a bare expression still name the console's line (no tail call).
+  EXPECT_TRUE(has(console.submit("orrery.path(5)"), "(console:1)"));
+  EXPECT_TRUE(has(console.submit("=orrery.path(5)"), "(console:1)"));
+  console.submit("table = nil");  // shadowing globals does not break the console
+  EXPECT_EQ(console.submit("=1, 2"), "1\t2\n");
 }
 
 TEST_F(ConsoleTest, HelpDescribesTheApi) {
