@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "orrery/core/engine.h"
 #include "orrery/core/entity.h"
 #include "properties.h"
 
@@ -15,6 +16,11 @@ const ObjectType& camera_type();
 const ObjectType& sun_type();
 const ObjectType& settings_type();
 const ObjectType& terrain_type();
+
+// Registers the metatables of the object types above, with their C methods.
+void register_object_types(lua_State* L);
+// The sun's zenith and azimuth (degrees) at the active camera's ground point.
+void sun_zenith_azimuth(Engine& engine, double& zenith, double& azimuth);
 
 // planet.atmosphere (atmosphere_view.cpp): a live view of the planet's parameters.
 void register_atmosphere_view(lua_State* L);

@@ -1,0 +1,596 @@
+// The API's object types: their property tables (one per type: validation, help and
+// completion come from them) and their C methods.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <glm/geometric.hpp>
+
+#include "bindings.h"
+#include "host_impl.h"
+#include "lua_util.h"
+#include "orrery/atmosphere/atmosphere_system.h"
+#include "orrery/core/components.h"
+#include "orrery/core/geo.h"
+#include "orrery/core/hash.h"
+#include "orrery/render/scene.h"
+#include "orrery/terrain/gltf_export.h"
+#include "orrery/terrain/terrain_system.h"
+
+namespace orrery::scripting {
+
+namespace {
+
+Engine& engine_of(lua_State* L) { return host_of(L).engine; }
+
+// --- camera -----------------------------------------------------------------------------
+
+template <double scene::CameraPose::*Field>
+Property pose_property(const char* name, const char* unit, double lo, double hi, const char* doc) {
+  Property p;
+  p.name = name;
+  p.unit = unit;
+  p.min = lo;
+  p.max = hi;
+  p.doc = doc;
+  p.get = [](lua_State* L, Entity e) {
+    double v = scene::camera_pose(engine_of(L), e).*Field;
+    lua_pushnumber(L, std::fabs(v) < 1e-9 ? 0.0 : v);  // no -1e-14 noise from the round trip
+  };
+  p.set = [](lua_State* L, Entity e, int idx) {
+    Engine& engine = engine_of(L);
+    scene::CameraPose pose = scene::camera_pose(engine, e);
+    pose.*Field = lua_tonumber(L, idx);
+    scene::set_camera_pose(engine, e, pose);
+  };
+  return p;
+}
+
+// Heading/pitch of a world direction at position p (degrees).
+void heading_pitch_of(const glm::dvec3& p, const glm::dvec3& dir, double& heading, double& pitch) {
+  geo::Enu f = geo::enu_at(p);
+  glm::dvec3 d = glm::normalize(dir);
+  pitch = geo::rad_to_deg(std::asin(std::clamp(glm::dot(d, f.up), -1.0, 1.0)));
+  heading = geo::rad_to_deg(std::atan2(glm::dot(d, f.east), glm::dot(d, f.north)));
+}
+
+double active_radius(const Engine& engine) {
+  Entity p = scene::active_planet(engine);
+  return p.valid() ? engine.registry().get<Planet>(p).reference_radius_m : 6360e3;
+}
+
+ObjectType make_camera_type() {
+  using P = scene::CameraPose;
+  ObjectType t;
+  t.name = "camera";
+  t.doc = "a camera over the active planet; the newest camera is the active one";
+  t.properties = {
+      pose_property<&P::lat_deg>("lat_deg", "deg", -90, 90, "latitude of the camera"),
+      pose_property<&P::lon_deg>("lon_deg", "deg", -360, 360, "longitude, east positive"),
+      pose_property<&P::alt_m>("alt_m", "m", -1e5, 1e12,
+                               "altitude above the reference radius (sea level, areoid)"),
+      pose_property<&P::heading_deg>("heading_deg", "deg", -360, 360,
+                                     "view direction clockwise from north (90 = east)"),
+      pose_property<&P::pitch_deg>("pitch_deg", "deg", -90, 90,
+                                   "view direction above the local horizontal (+90 = zenith)"),
+      pose_property<&P::fov_deg>("fov_deg", "deg", 0.01, 179, "vertical field of view"),
+  };
+  Property pos;
+  pos.name = "position";
+  pos.type = PropType::vec3;
+  pos.unit = "m";
+  pos.doc = "position in the planet-centred frame (+Z north pole, +X lat 0 lon 0)";
+  pos.get = [](lua_State* L, Entity e) {
+    glm::dvec3 p = engine_of(L).registry().get<Transform>(e).position_m;
+    lua::push_vec3(L, p.x, p.y, p.z);
+  };
+  pos.set = [](lua_State* L, Entity e, int idx) {
+    Engine& engine = engine_of(L);
+    lua::Vec3 v = lua::check_vec3(L, idx, "camera.position");
+    glm::dvec3 p{v.x, v.y, v.z};
+    if (glm::length(p) == 0) lua::raise(L, "camera.position = {0, 0, 0} is the planet's centre");
+    // Keep the world view direction: recompute heading and pitch at the new place.
+    const Transform& tr = engine.registry().get<Transform>(e);
+    glm::dvec3 fwd = tr.orientation * glm::dvec3(0, 0, -1);
+    scene::CameraPose pose = scene::camera_pose(engine, e);
+    auto lla = geo::lat_lon_alt_from_position(p, active_radius(engine));
+    pose.lat_deg = geo::rad_to_deg(lla.lat_rad);
+    pose.lon_deg = geo::rad_to_deg(lla.lon_rad);
+    pose.alt_m = lla.alt_m;
+    heading_pitch_of(p, fwd, pose.heading_deg, pose.pitch_deg);
+    scene::set_camera_pose(engine, e, pose);
+  };
+  Property look;
+  look.name = "look_at";
+  look.type = PropType::vec3;
+  look.unit = "m";
+  look.doc = "point to look at (planet-centred frame); reading gives the point 1 km ahead";
+  look.get = [](lua_State* L, Entity e) {
+    const Transform& tr = engine_of(L).registry().get<Transform>(e);
+    glm::dvec3 p = tr.position_m + 1000.0 * (tr.orientation * glm::dvec3(0, 0, -1));
+    lua::push_vec3(L, p.x, p.y, p.z);
+  };
+  look.set = [](lua_State* L, Entity e, int idx) {
+    Engine& engine = engine_of(L);
+    lua::Vec3 v = lua::check_vec3(L, idx, "camera.look_at");
+    glm::dvec3 pos = engine.registry().get<Transform>(e).position_m;
+    glm::dvec3 d = glm::dvec3{v.x, v.y, v.z} - pos;
+    if (!(glm::length(d) > 0)) lua::raise(L, "camera.look_at equals the camera's position");
+    scene::CameraPose pose = scene::camera_pose(engine, e);
+    heading_pitch_of(pos, d, pose.heading_deg, pose.pitch_deg);
+    scene::set_camera_pose(engine, e, pose);
+  };
+  Property active;
+  active.name = "active";
+  active.type = PropType::boolean;
+  active.writable = false;
+  active.doc = "whether this is the camera that renders (cam:activate() picks it)";
+  active.get = [](lua_State* L, Entity e) {
+    lua_pushboolean(L, scene::active_camera(engine_of(L)) == e);
+  };
+  t.properties.push_back(pos);
+  t.properties.push_back(look);
+  t.properties.push_back(active);
+  t.methods = {
+      {"activate", "cam:activate()", "makes this the active camera"},
+      {"destroy", "cam:destroy()", "removes the camera; the handle becomes stale"},
+      {"set", "cam:set{field = value, ...}", "writes several fields, each validated"},
+      {"fly", "cam:fly(keyframes [, {ease = true}])",
+       "flies through keyframes {t = s, lat_deg, lon_deg, alt_m, heading_deg, pitch_deg, fov_deg}"
+       " in simulation time: smooth on the sphere and in altitude, easing in and out"},
+  };
+  return t;
+}
+
+// --- sun --------------------------------------------------------------------------------
+
+glm::dvec3 sun_reference_point(Engine& engine) {
+  Entity cam = scene::active_camera(engine);
+  glm::dvec3 at = cam.valid() ? engine.registry().get<Transform>(cam).position_m : glm::dvec3(1, 0, 0);
+  return glm::length(at) > 0 ? at : glm::dvec3(1, 0, 0);
+}
+
+}  // namespace
+
+void sun_zenith_azimuth(Engine& engine, double& zenith, double& azimuth) {
+  glm::dvec3 d = engine.registry().get<Sun>(scene::sun(engine)).direction;
+  double heading = 0, pitch = 0;
+  heading_pitch_of(sun_reference_point(engine), d, heading, pitch);
+  zenith = 90.0 - pitch;
+  azimuth = heading < 0 ? heading + 360.0 : heading;
+}
+
+namespace {
+
+ObjectType make_sun_type() {
+  ObjectType t;
+  t.name = "sun";
+  t.doc = "the sun (one per engine); changing it recomputes no table";
+  Property zen;
+  zen.name = "zenith_deg";
+  zen.unit = "deg";
+  zen.min = 0;
+  zen.max = 180;
+  zen.doc = "angle from the zenith at the active camera's ground point";
+  zen.get = [](lua_State* L, Entity) {
+    double z, a;
+    sun_zenith_azimuth(engine_of(L), z, a);
+    lua_pushnumber(L, z);
+  };
+  zen.set = [](lua_State* L, Entity, int idx) {
+    double z, a;
+    sun_zenith_azimuth(engine_of(L), z, a);
+    scene::set_sun_zenith_azimuth(engine_of(L), lua_tonumber(L, idx), a);
+  };
+  Property az = zen;
+  az.name = "azimuth_deg";
+  az.min = -360;
+  az.max = 360;
+  az.doc = "azimuth clockwise from north at the active camera's ground point";
+  az.get = [](lua_State* L, Entity) {
+    double z, a;
+    sun_zenith_azimuth(engine_of(L), z, a);
+    lua_pushnumber(L, a);
+  };
+  az.set = [](lua_State* L, Entity, int idx) {
+    double z, a;
+    sun_zenith_azimuth(engine_of(L), z, a);
+    scene::set_sun_zenith_azimuth(engine_of(L), z, lua_tonumber(L, idx));
+  };
+  Property dir;
+  dir.name = "direction";
+  dir.type = PropType::vec3;
+  dir.doc = "unit vector towards the sun, planet-centred frame (normalised on write)";
+  dir.get = [](lua_State* L, Entity e) {
+    glm::dvec3 d = engine_of(L).registry().get<Sun>(e).direction;
+    lua::push_vec3(L, d.x, d.y, d.z);
+  };
+  dir.set = [](lua_State* L, Entity, int idx) {
+    lua::Vec3 v = lua::check_vec3(L, idx, "sun.direction");
+    glm::dvec3 d{v.x, v.y, v.z};
+    if (!(glm::length(d) > 0)) lua::raise(L, "sun.direction = {0, 0, 0} has no direction");
+    scene::set_sun_direction(engine_of(L), d);
+  };
+  t.properties = {zen, az, dir};
+  t.methods = {
+      {"set", "sun:set{field = value, ...}", "writes several fields, each validated"},
+      {"animate", "sun:animate{to = {zenith_deg =, azimuth_deg =}, duration_s = s [, from = {...}]}",
+       "moves the sun in simulation time, easing in and out (a sunrise)"},
+  };
+  return t;
+}
+
+// --- settings ---------------------------------------------------------------------------
+
+template <class T, T SceneSettings::*Field>
+Property settings_number(const char* name, const char* unit, double lo, double hi, const char* doc,
+                         bool integer = false) {
+  Property p;
+  p.name = name;
+  p.unit = unit;
+  p.min = lo;
+  p.max = hi;
+  p.doc = doc;
+  p.type = integer ? PropType::integer : PropType::number;
+  p.get = [](lua_State* L, Entity) {
+    if constexpr (std::is_integral_v<T>) {
+      lua_pushinteger(L, engine_of(L).settings().*Field);
+    } else {
+      lua_pushnumber(L, engine_of(L).settings().*Field);
+    }
+  };
+  p.set = [](lua_State* L, Entity, int idx) {
+    T v = static_cast<T>(lua_tonumber(L, idx));
+    engine_of(L).patch_settings([&](SceneSettings& s) { s.*Field = v; });
+  };
+  return p;
+}
+
+ObjectType make_settings_type() {
+  ObjectType t;
+  t.name = "settings";
+  t.doc = "scene settings (orrery.settings); exposure is render-time only";
+  t.properties = {
+      settings_number<double, &SceneSettings::exposure>("exposure", "", 1e-6, 1e6,
+                                                       "exposure before tone mapping; recomputes no table"),
+      settings_number<double, &SceneSettings::terrain_pixel_error>(
+          "terrain_pixel_error", "px", 0.05, 100, "terrain LOD screen-space error"),
+      settings_number<int, &SceneSettings::table_size_h>("table_size_h", "", 2, 1024,
+                                                         "scattering table: heights", true),
+      settings_number<int, &SceneSettings::table_size_s>("table_size_s", "", 2, 1024,
+                                                         "scattering table: sun angles", true),
+      settings_number<int, &SceneSettings::table_size_v>("table_size_v", "", 2, 1024,
+                                                         "scattering table: view angles", true),
+  };
+  Property eq8;
+  eq8.name = "eq8";
+  eq8.type = PropType::choice;
+  eq8.choices = {"paper", "corrected"};
+  eq8.doc = "the paper's Eq. 8 as printed, or corrected";
+  eq8.get = [](lua_State* L, Entity) {
+    lua_pushstring(L, engine_of(L).settings().eq8 == Eq8Variant::paper ? "paper" : "corrected");
+  };
+  eq8.set = [](lua_State* L, Entity, int idx) {
+    Eq8Variant v = std::string(lua_tostring(L, idx)) == "paper" ? Eq8Variant::paper : Eq8Variant::corrected;
+    engine_of(L).patch_settings([&](SceneSettings& s) { s.eq8 = v; });
+  };
+  Property par = eq8;
+  par.name = "parameterisation";
+  par.choices = {"paper", "improved"};
+  par.doc = "table parameterisation: the paper's, or the improved one";
+  par.get = [](lua_State* L, Entity) {
+    lua_pushstring(L, engine_of(L).settings().parameterisation == TableParameterisation::paper ? "paper"
+                                                                                              : "improved");
+  };
+  par.set = [](lua_State* L, Entity, int idx) {
+    auto v = std::string(lua_tostring(L, idx)) == "paper" ? TableParameterisation::paper
+                                                          : TableParameterisation::improved;
+    engine_of(L).patch_settings([&](SceneSettings& s) { s.parameterisation = v; });
+  };
+  t.properties.push_back(eq8);
+  t.properties.push_back(par);
+  t.methods = {{"set", "orrery.settings:set{field = value, ...}", "writes several fields"}};
+  return t;
+}
+
+// --- planet -----------------------------------------------------------------------------
+
+std::string hex(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+template <class V>
+void hash_vector(Hasher& h, const V& v) {
+  h.bytes(v.data(), v.size() * sizeof(v[0]));
+}
+
+// Generations count rebuilds; the checksum is of the bytes, so a test can tell that
+// skipped work really did not happen (not only that a counter says so).
+void push_planet_tables(lua_State* L, Entity e) {
+  const auto* service = engine_of(L).try_service<atmosphere::AtmosphereTables>();
+  const atmosphere::PlanetTables* pt = service ? service->find(e) : nullptr;
+  if (!pt) {
+    lua_pushnil(L);
+    return;
+  }
+  auto entry = [&](const char* name, std::uint64_t generation, std::uint64_t key, std::uint64_t checksum) {
+    lua_createtable(L, 0, 3);
+    lua_pushinteger(L, static_cast<lua_Integer>(generation));
+    lua_setfield(L, -2, "generation");
+    lua_pushstring(L, hex(key).c_str());
+    lua_setfield(L, -2, "key");
+    lua_pushstring(L, hex(checksum).c_str());
+    lua_setfield(L, -2, "checksum");
+    lua_setfield(L, -2, name);
+  };
+  lua_createtable(L, 0, 3);
+  if (pt->transmittance) {
+    Hasher h;
+    hash_vector(h, pt->transmittance->rgba);
+    entry("transmittance", pt->transmittance_generation, pt->transmittance->key, h.digest());
+  }
+  if (pt->scattering) {
+    Hasher h;
+    hash_vector(h, pt->scattering->rayleigh_rgba);
+    hash_vector(h, pt->scattering->mie_rgba);
+    entry("scattering", pt->scattering_generation, pt->scattering->key, h.digest());
+  }
+  if (pt->phase) {
+    Hasher h;
+    hash_vector(h, pt->phase->rg);
+    entry("phase", pt->phase_generation, pt->phase->key, h.digest());
+  }
+}
+
+ObjectType make_planet_type() {
+  ObjectType t;
+  t.name = "planet";
+  t.doc = "a planet with its atmosphere and terrain; the first one is the active planet";
+  Property name;
+  name.name = "name";
+  name.type = PropType::string;
+  name.writable = false;
+  name.doc = "unique name: the preset's, \"earth#2\" for a second one, or the table's name";
+  name.get = [](lua_State* L, Entity e) {
+    lua_pushstring(L, engine_of(L).registry().get<Planet>(e).name.c_str());
+  };
+  Property preset = name;
+  preset.name = "preset";
+  preset.doc = "preset it was made from";
+  preset.get = [](lua_State* L, Entity e) {
+    lua_pushstring(L, engine_of(L).registry().get<Planet>(e).preset.c_str());
+  };
+  Property radius = name;
+  radius.name = "radius_m";
+  radius.type = PropType::number;
+  radius.unit = "m";
+  radius.doc = "reference radius (sea level, areoid): alt_m is measured from here";
+  radius.get = [](lua_State* L, Entity e) {
+    lua_pushnumber(L, engine_of(L).registry().get<Planet>(e).reference_radius_m);
+  };
+  Property atmo;
+  atmo.name = "atmosphere";
+  atmo.type = PropType::object;
+  atmo.doc = "live view of the atmosphere parameters (help(planet.atmosphere)); "
+             "assign a table to replace them";
+  atmo.get = [](lua_State* L, Entity e) { push_atmosphere_view(L, e); };
+  atmo.set = [](lua_State* L, Entity e, int idx) { assign_atmosphere(L, e, idx); };
+  Property terrain;
+  terrain.name = "terrain";
+  terrain.type = PropType::object;
+  terrain.writable = false;
+  terrain.doc = "elevation and colour sources, pixel error; terrain:export_gltf{...}";
+  terrain.get = [](lua_State* L, Entity e) { push_handle(L, e, terrain_type()); };
+  Property active;
+  active.name = "active";
+  active.type = PropType::boolean;
+  active.writable = false;
+  active.doc = "whether this planet is the one rendered";
+  active.get = [](lua_State* L, Entity e) { lua_pushboolean(L, scene::active_planet(engine_of(L)) == e); };
+  Property tables;
+  tables.name = "tables";
+  tables.type = PropType::object;
+  tables.writable = false;
+  tables.doc = "the planet's precomputed tables: {transmittance =, scattering =, phase =}, each "
+               "{generation =, key =, checksum =} (nil before the first frame)";
+  tables.get = [](lua_State* L, Entity e) { push_planet_tables(L, e); };
+  t.properties = {name, preset, radius, atmo, terrain, active, tables};
+  t.methods = {
+      {"activate", "planet:activate()", "makes this the active planet"},
+      {"destroy", "planet:destroy()", "removes the planet; the handle becomes stale"},
+      {"set", "planet:set{atmosphere = ...}", "writes several fields"},
+  };
+  return t;
+}
+
+// The planet's TerrainComponent, created from its preset on first write.
+const terrain::TerrainComponent& terrain_of(Engine& engine, Entity planet) {
+  Registry& reg = engine.registry();
+  if (!reg.has<terrain::TerrainComponent>(planet))
+    reg.emplace<terrain::TerrainComponent>(planet, terrain::terrain_preset(reg.get<Planet>(planet).preset));
+  return reg.get<terrain::TerrainComponent>(planet);
+}
+
+template <class Fn>
+void patch_terrain(Engine& engine, Entity planet, Fn&& fn) {
+  terrain_of(engine, planet);
+  engine.registry().patch<terrain::TerrainComponent>(planet, std::forward<Fn>(fn));
+}
+
+template <std::string terrain::TerrainSources::*Field>
+Property terrain_string(const char* name, const char* doc) {
+  Property p;
+  p.name = name;
+  p.type = PropType::string;
+  p.doc = doc;
+  p.get = [](lua_State* L, Entity e) {
+    lua_pushstring(L, (terrain_of(engine_of(L), e).sources.*Field).c_str());
+  };
+  p.set = [](lua_State* L, Entity e, int idx) {
+    std::string v = lua_tostring(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& t) { t.sources.*Field = v; });
+  };
+  return p;
+}
+
+ObjectType make_terrain_type() {
+  ObjectType t;
+  t.name = "terrain";
+  t.doc = "a planet's terrain: elevation and colour sources, pixel error";
+  Property pe;
+  pe.name = "pixel_error";
+  pe.unit = "px";
+  pe.min = 0.05;
+  pe.max = 100;
+  pe.doc = "screen-space error of the LOD (default: orrery.settings.terrain_pixel_error)";
+  pe.get = [](lua_State* L, Entity e) {
+    double v = terrain_of(engine_of(L), e).lod.pixel_error;
+    lua_pushnumber(L, v >= 0 ? v : engine_of(L).settings().terrain_pixel_error);
+  };
+  pe.set = [](lua_State* L, Entity e, int idx) {
+    double v = lua_tonumber(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& c) { c.lod.pixel_error = v; });
+  };
+  Property detail;
+  detail.name = "procedural_detail";
+  detail.type = PropType::boolean;
+  detail.doc = "fBm detail below the data's resolution";
+  detail.get = [](lua_State* L, Entity e) {
+    lua_pushboolean(L, terrain_of(engine_of(L), e).sources.procedural_detail);
+  };
+  detail.set = [](lua_State* L, Entity e, int idx) {
+    bool v = lua_toboolean(L, idx);
+    patch_terrain(engine_of(L), e, [&](terrain::TerrainComponent& c) { c.sources.procedural_detail = v; });
+  };
+  t.properties = {
+      terrain_string<&terrain::TerrainSources::dem_path>(
+          "elevation", "elevation source: a DEM file (.png, .img, .cdf/.nc); \"\" = the preset's data"),
+      terrain_string<&terrain::TerrainSources::albedo_path>(
+          "colour", "colour source: an RGB image; \"\" = the preset's colour map"),
+      pe, detail};
+  t.methods = {{"export_gltf",
+                "terrain:export_gltf{lat_deg =, lon_deg =, size_m =, spacing_m = or pixel_error =, "
+                "skirts = false, out = \"patch.glb\"}",
+                "writes a terrain patch as binary glTF (same options as orrery export-gltf)"},
+               {"set", "terrain:set{field = value, ...}", "writes several fields"}};
+  return t;
+}
+
+}  // namespace
+
+const ObjectType& planet_type() {
+  static const ObjectType t = make_planet_type();
+  return t;
+}
+const ObjectType& camera_type() {
+  static const ObjectType t = make_camera_type();
+  return t;
+}
+const ObjectType& sun_type() {
+  static const ObjectType t = make_sun_type();
+  return t;
+}
+const ObjectType& settings_type() {
+  static const ObjectType t = make_settings_type();
+  return t;
+}
+const ObjectType& terrain_type() {
+  static const ObjectType t = make_terrain_type();
+  return t;
+}
+
+namespace {
+
+// --- methods ----------------------------------------------------------------------------
+
+int camera_activate(lua_State* L) {
+  Handle& h = check_handle(L, 1, camera_type(), "cam:activate: self");
+  scene::set_active_camera(engine_of(L), h.entity);
+  lua_settop(L, 1);
+  return 1;
+}
+
+int planet_activate(lua_State* L) {
+  Handle& h = check_handle(L, 1, planet_type(), "planet:activate: self");
+  scene::set_active_planet(engine_of(L), h.entity);
+  lua_settop(L, 1);
+  return 1;
+}
+
+int entity_destroy(lua_State* L) {
+  Handle* h = to_handle(L, 1);
+  if (!h) lua::raise(L, "destroy: call it as object:destroy()");
+  check_handle(L, 1, *h->type, "destroy: self");
+  engine_of(L).registry().destroy(h->entity);
+  return 0;
+}
+
+int terrain_export_gltf(lua_State* L) {
+  ScriptHost::Impl& h = host_of(L);
+  Handle& self = check_handle(L, 1, terrain_type(), "terrain:export_gltf: self");
+  if (!lua_istable(L, 2))
+    lua::raise(L, "terrain:export_gltf: expected {lat_deg =, lon_deg =, size_m =, spacing_m = or pixel_error =, "
+                  "skirts =, out =}");
+  terrain::GltfExportOptions o;
+  o.sources = terrain_of(h.engine, self.entity).sources;
+  struct Num {
+    const char* name;
+    double* field;
+    double lo, hi;
+  };
+  const Num nums[] = {{"lat_deg", &o.lat_deg, -90, 90},         {"lon_deg", &o.lon_deg, -360, 360},
+                      {"size_m", &o.size_m, 1, 1e7},            {"spacing_m", &o.spacing_m, 0, 1e6},
+                      {"pixel_error", &o.pixel_error, 0, 1000}};
+  for (const auto& key : lua::string_keys(L, 2)) {
+    bool known = key == "skirts" || key == "out";
+    for (const auto& n : nums) known = known || key == n.name;
+    if (!known)
+      lua::raise(L, "terrain:export_gltf: unknown option '" + key +
+                        "'; options: lat_deg, lon_deg, size_m, spacing_m, pixel_error, skirts, out");
+  }
+  for (const auto& n : nums) {
+    if (lua_getfield(L, 2, n.name) != LUA_TNIL) {
+      std::string what = std::string("terrain:export_gltf: ") + n.name;
+      double v = lua::check_finite(L, -1, what.c_str());
+      if (v < n.lo || v > n.hi)
+        lua::raise(L, what + " = " + lua::format_number(v) + " is outside [" + lua::format_number(n.lo) + ", " +
+                          lua::format_number(n.hi) + "]");
+      *n.field = v;
+    }
+    lua_pop(L, 1);
+  }
+  if (o.spacing_m > 0 && o.pixel_error > 0)
+    lua::raise(L, "terrain:export_gltf: give spacing_m or pixel_error, not both");
+  if (lua_getfield(L, 2, "skirts") != LUA_TNIL) {
+    if (!lua_isboolean(L, -1)) lua::raise(L, "terrain:export_gltf: skirts must be true or false");
+    o.skirts = lua_toboolean(L, -1);
+  }
+  lua_pop(L, 1);
+  std::string out = "patch.glb";
+  if (lua_getfield(L, 2, "out") != LUA_TNIL) out = lua::check_string(L, -1, "terrain:export_gltf: out");
+  lua_pop(L, 1);
+  o.out = h.output_path(out, "terrain:export_gltf: out");
+  terrain::validate(o);
+  {
+    BudgetPause pause(h);
+    terrain::export_gltf(o, h.engine.data_path());
+  }
+  lua_pushstring(L, o.out.string().c_str());
+  return 1;
+}
+
+}  // namespace
+
+void register_object_types(lua_State* L) {
+  register_type(L, planet_type(), {{"activate", lua::guarded<planet_activate>},
+                                   {"destroy", lua::guarded<entity_destroy>}});
+  register_type(L, camera_type(), {{"activate", lua::guarded<camera_activate>},
+                                   {"destroy", lua::guarded<entity_destroy>}});
+  register_type(L, sun_type(), {});
+  register_type(L, settings_type(), {});
+  register_type(L, terrain_type(), {{"export_gltf", lua::guarded<terrain_export_gltf>}});
+}
+
+}  // namespace orrery::scripting
