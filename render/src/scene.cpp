@@ -31,8 +31,8 @@ void install_systems(Engine& engine) {
   if (st.systems_installed) return;
   st.systems_installed = true;
   // Frame order (DESIGN.md): atmosphere tables, then terrain LOD for the active camera.
-  atmosphere::register_systems(engine);
-  terrain::register_systems(engine);
+  if (!engine.schedule().contains("atmosphere")) atmosphere::register_systems(engine);
+  if (!engine.schedule().contains("terrain")) terrain::register_systems(engine);
 }
 
 Entity create_planet(Engine& engine, const std::string& preset, const PlanetOptions& options) {

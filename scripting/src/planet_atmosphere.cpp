@@ -24,8 +24,8 @@ void set_planet_atmosphere(Engine& engine, Entity planet, const atmosphere::Atmo
 }
 
 void ensure_planet_atmosphere(Engine& engine, Entity planet) {
-  // TODO(scene): scene::create_planet should attach these and install the system itself;
-  // until it does, scripts get them here (both steps are no-ops once it does).
+  // scene::create_planet attaches the component and installs the systems; this keeps
+  // planets made by other hosts (without scene::) scriptable.
   if (!engine.registry().has<AtmosphereComponent>(planet))
     set_planet_atmosphere(engine, planet, planet_atmosphere(engine, planet));
   if (!engine.schedule().contains("atmosphere")) atmosphere::register_systems(engine);
