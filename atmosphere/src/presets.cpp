@@ -70,9 +70,11 @@ AtmosphereParameters mars() {
   //    exp(8.2/11.1). Collienne et al. 2013, "Physically Based Rendering of the Martian
   //    Atmosphere", use the same Rayleigh + Mie split.
   //  - Dust: visible optical depth ~0.5 (Smith 2004, MGS TES climatology), mixed to the
-  //    same scale height; single-scattering albedo 0.97/0.93/0.78 (red to blue) and
-  //    g = 0.65 after Tomasko et al. 1999 (Pathfinder IMP); blue absorbed more, so the
-  //    sky is reddish and forward scattering around the sun is bluer (Collienne 2013).
+  //    same scale height; single-scattering albedo 0.97/0.82/0.60 (red to blue) and
+  //    g = 0.65, approximating Tomasko et al. 1999 (Pathfinder IMP: the dust absorbs
+  //    strongly below 600 nm). The strong blue absorption is what makes the butterscotch
+  //    sky in single scattering (flaw G); a scalar g cannot make the blue sunset, which
+  //    needs a forward peak that is narrower in the red (docs/atmosphere.md).
   AtmosphereParameters p;
   const double areoid_m = 3396e3;
   p.bottom_radius_m = areoid_m - 8.2e3;
@@ -89,7 +91,7 @@ AtmosphereParameters mars() {
   const double tau_dust = 0.5;
   const double ext = tau_dust / h_m * to_bottom;  // tau = beta(areoid) * H
   p.mie.extinction = Rgb(ext);
-  p.mie.scattering = Rgb(ext * 0.97, ext * 0.93, ext * 0.78);
+  p.mie.scattering = Rgb(ext * 0.97, ext * 0.82, ext * 0.60);
   p.mie.scale_height_m = h_m;
   p.mie.g = 0.65;
   p.absorption = AbsorptionLayer{};

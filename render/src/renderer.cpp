@@ -64,6 +64,7 @@ struct Renderer::Impl {
     }
   }
   AtmosphereGpu atmosphere_gpu;
+  glm::vec3 white_point{1.0f};  // the active planet's sun colour, mean 1 (tone map)
   std::shared_ptr<const atmosphere::TableSet> tables_override;
   PassTimings timings;
   std::uint64_t draw_calls = 0;
@@ -208,6 +209,11 @@ struct Renderer::Impl {
       vu.sun_direction = glm::vec3(sun_dir);
       vu.sun_irradiance = glm::vec3(atmo.sun_irradiance);
       vu.sun_angular_radius = float(atmo.sun_angular_radius_rad);
+      {
+        glm::vec3 e = vu.sun_irradiance;
+        float mean = (e.x + e.y + e.z) / 3.0f;
+        white_point = mean > 0.0f && e.x > 0.0f && e.y > 0.0f && e.z > 0.0f ? e / mean : glm::vec3(1.0f);
+      }
 
       const terrain::AlbedoSource* sky_albedo = nullptr;
       if (const auto* ts = engine.try_service<terrain::TerrainService>(); ts && ts->planet() == planet)
@@ -346,6 +352,8 @@ struct Renderer::Impl {
       glUseProgram(tonemap_program.id());
       glBindTextureUnit(0, hdr_color.id());
       glUniform1f(tonemap_program.uniform("u_exposure"), static_cast<float>(settings.exposure));
+      glm::vec3 white = white_point;
+      glUniform3f(tonemap_program.uniform("u_white_point"), white.x, white.y, white.z);
       glUniform1i(tonemap_program.uniform("u_encode_srgb"), 0);
       glBindVertexArray(empty_vao.id());
       glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -447,6 +455,8 @@ void Renderer::present(int fb_width, int fb_height) {
 void Renderer::set_tables_override(std::shared_ptr<const atmosphere::TableSet> tables) {
   impl_->tables_override = std::move(tables);
 }
+
+glm::vec3 Renderer::white_point() const { return impl_->white_point; }
 
 const PassTimings& Renderer::timings() const { return impl_->timings; }
 std::uint64_t Renderer::backend_draw_calls() const { return impl_->draw_calls; }

@@ -1,6 +1,9 @@
-// Shared tone map (render/src/tonemap.cpp mirrors it).
-vec3 tonemap(vec3 radiance, float exposure) {
-  vec3 x = max(radiance, vec3(0.0)) * exposure;
+// Shared tone map (render/tonemap.h mirrors it). white_point: the colour that should look
+// white (the sun's irradiance, normalised to mean 1): a daylight white balance, so the
+// per-channel spectral irradiance does not tint every image and the sky's and the dust's
+// own colours show.
+vec3 tonemap(vec3 radiance, float exposure, vec3 white_point) {
+  vec3 x = max(radiance, vec3(0.0)) / white_point * exposure;
   return vec3(1.0) - exp(-x);
 }
 vec3 linear_to_srgb(vec3 c) {

@@ -134,8 +134,9 @@ Comparison compare(const scene::CameraPose& pose, double sun_zenith, double sun_
       for (int c = 0; c < 3; ++c) {
         double denom = std::max(1e-6, std::abs(double(cpu[c])));
         rel.push_back(std::abs(g[c] - cpu[c]) / denom);
-        g8[c].push_back(std::round(255.0 * linear_to_srgb(render::tonemap_channel(g[c], exposure))));
-        c8[c].push_back(std::round(255.0 * linear_to_srgb(render::tonemap_channel(cpu[c], exposure))));
+        float white = r.white_point()[c];
+        g8[c].push_back(std::round(255.0 * linear_to_srgb(render::tonemap_channel(g[c], exposure, white))));
+        c8[c].push_back(std::round(255.0 * linear_to_srgb(render::tonemap_channel(cpu[c], exposure, white))));
       }
     }
   std::sort(rel.begin(), rel.end());

@@ -6,6 +6,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+
+#include <glm/vec3.hpp>
 #include <string>
 
 #include "orrery/atmosphere/evaluator.h"
@@ -71,6 +73,8 @@ class Renderer {
   void set_tables_override(std::shared_ptr<const atmosphere::TableSet> tables);
 
   const PassTimings& timings() const;
+  // The white point of the last frame's tone map (the sun's colour, mean 1).
+  glm::vec3 white_point() const;
   std::uint64_t backend_draw_calls() const;  // the backend's own count, for tests
 
  private:

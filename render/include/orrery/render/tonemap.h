@@ -3,8 +3,9 @@
 #include <cmath>
 
 namespace orrery::render {
-inline float tonemap_channel(float radiance, float exposure) {
-  float x = radiance > 0.0f ? radiance * exposure : 0.0f;
+// white: the white point's channel (the sun's irradiance normalised to mean 1; 1 = none).
+inline float tonemap_channel(float radiance, float exposure, float white = 1.0f) {
+  float x = radiance > 0.0f ? radiance / white * exposure : 0.0f;
   return 1.0f - std::exp(-x);
 }
 }  // namespace orrery::render
