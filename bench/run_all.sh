@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Runs every benchmark (make bench). Benchmarks are not tests: they take minutes, and the
+# numbers they print go into BENCHMARKS.md beside the command that produced them.
+# Usage: bench/run_all.sh [BUILD_DIR] [OUT_DIR]
+set -euo pipefail
+build=${1:-build}
+out=${2:-bench/results}
+mkdir -p "$out"
+echo "== atmosphere precompute (error vs time) =="
+"$build/bench/atmosphere/bench_atmosphere_precompute" --out "$out/atmosphere"
+echo "== terrain LOD =="
+"$build/bench/terrain/bench_terrain_lod" earth 30 | tee "$out/terrain_earth.txt"
+"$build/bench/terrain/bench_terrain_lod" mars 30 | tee "$out/terrain_mars.txt"
+echo "== paper Table 2 (atmosphere on two spheres, tables vs ray marching) =="
+"$build/bench/render/bench_table2" --out "$out/render" --frames 3
+echo "== paper Table 1 (whole system, with and without the atmosphere) =="
+"$build/bench/render/bench_table1" --out "$out/render" --frames 10
+echo "results in $out"
