@@ -29,7 +29,9 @@ int main(int argc, char** argv) {
   TileLayout layout;
   layout.grid_log2 = planet == "mars" ? 6 : 8;
   PlanetTerrain pt = load_planet_terrain(src, {layout.tiles_x, layout.tiles_y}, dp);
-  TerrainLod tree(pt.height, pt.albedo, layout, {});
+  LodSettings lod;
+  if (std::getenv("PREVIEW_NO_CULL")) lod.frustum_culling = lod.horizon_culling = false;
+  TerrainLod tree(pt.height, pt.albedo, layout, lod);
   double g = std::max(0.0, pt.height->display_m(pt.height->height_m(lat, lon, 40)));
   LodCamera cam;
   cam.position_m = geo::position_from_lat_lon_alt(geo::deg_to_rad(lat), geo::deg_to_rad(lon), g + alt, pt.radius_m);
@@ -47,7 +49,7 @@ int main(int argc, char** argv) {
   f.height = h;
   f.rgba.resize(static_cast<std::size_t>(w) * h * 4);
   for (int i = 0; i < w * h; ++i) {
-    for (int c = 0; c < 3; ++c) f.rgba[4 * i + c] = std::min(1.0f, img.rgb[3 * i + c] * 2.5f);
+    for (int c = 0; c < 3; ++c) f.rgba[4 * i + c] = std::min(1.0f, img.rgb[3 * i + c] * 1.6f);
     f.rgba[4 * i + 3] = 1;
   }
   write_png(argv[7], to_srgb8(f));

@@ -59,34 +59,67 @@ void GeoGrid::finish() {
 }
 
 double GeoGrid::sample(double lat_deg, double lon_deg) const {
+  double a, b;
+  return sample(lat_deg, lon_deg, a, b);
+}
+
+namespace {
+// Catmull-Rom derivative weights for fraction t.
+inline void catmull_rom_d(double t, double w[4]) {
+  double t2 = t * t;
+  w[0] = 0.5 * (-3 * t2 + 4 * t - 1);
+  w[1] = 0.5 * (9 * t2 - 10 * t);
+  w[2] = 0.5 * (-9 * t2 + 8 * t + 1);
+  w[3] = 0.5 * (3 * t2 - 2 * t);
+}
+}  // namespace
+
+double GeoGrid::sample(double lat_deg, double lon_deg, double& d_col, double& d_row) const {
   double x = (lon_deg - lon_first_deg) / dlon_deg;
   double y = (lat_deg - lat_first_deg) / dlat_deg;
   int x0 = static_cast<int>(std::floor(x));
   double fx = x - x0;
-  double wx[4];
+  double wx[4], dx[4];
   catmull_rom(fx, wx);
-  auto row = [&](int j) {
+  catmull_rom_d(fx, dx);
+  auto row = [&](int j, double& d) {
     const float* r = &values_m[static_cast<std::size_t>(j) * width];
     double s = 0;
-    for (int k = 0; k < 4; ++k) s += wx[k] * r[wrap(x0 - 1 + k, width)];
+    d = 0;
+    for (int k = 0; k < 4; ++k) {
+      float v = r[wrap(x0 - 1 + k, width)];
+      s += wx[k] * v;
+      d += dx[k] * v;
+    }
     return s;
   };
   const double last = height - 1;
-  if (y <= 0.0) {  // between row 0 and its pole: blend into the pole value
-    double y_pole = ((dlat_deg < 0 ? 90.0 : -90.0) - lat_first_deg) / dlat_deg;  // <= 0
-    double t = y_pole < 0.0 ? std::clamp(y / y_pole, 0.0, 1.0) : 0.0;
-    return row(0) + t * (pole_first_m - row(0));
-  }
-  if (y >= last) {
-    double y_pole = ((dlat_deg < 0 ? -90.0 : 90.0) - lat_first_deg) / dlat_deg;  // >= last
-    double t = y_pole > last ? std::clamp((y - last) / (y_pole - last), 0.0, 1.0) : 0.0;
-    return row(height - 1) + t * (pole_last_m - row(height - 1));
+  if (y <= 0.0 || y >= last) {  // between the outermost row and its pole: blend into the pole
+    bool first = y <= 0.0;
+    int j = first ? 0 : height - 1;
+    double y_pole = (((dlat_deg < 0) == first ? 90.0 : -90.0) - lat_first_deg) / dlat_deg;
+    double span = first ? -y_pole : y_pole - last;  // >= 0
+    double t = span > 0.0 ? std::clamp((first ? -y : y - last) / span, 0.0, 1.0) : 0.0;
+    double dc;
+    double r = row(j, dc);
+    double pole = first ? pole_first_m : pole_last_m;
+    d_col = (1 - t) * dc;
+    d_row = span > 0.0 && t > 0.0 && t < 1.0 ? (pole - r) / span * (first ? -1.0 : 1.0) : 0.0;
+    return r + t * (pole - r);
   }
   int y0 = static_cast<int>(std::floor(y));
-  double wy[4];
+  double wy[4], dy[4];
   catmull_rom(y - y0, wy);
+  catmull_rom_d(y - y0, dy);
   double s = 0;
-  for (int k = 0; k < 4; ++k) s += wy[k] * row(std::clamp(y0 - 1 + k, 0, height - 1));
+  d_col = d_row = 0;
+  for (int k = 0; k < 4; ++k) {
+    double dc;
+    double r = row(std::clamp(y0 - 1 + k, 0, height - 1), dc);
+    s += wy[k] * r;
+    d_col += wy[k] * dc;
+    d_row += dy[k] * r;
+  }
   return s;
 }
 
@@ -277,7 +310,22 @@ double HeightField::octave_amplitude_m(int octave) const {
 double HeightField::detail_bound_m(int octave) const {
   if (!detail_.enabled) return 0.0;
   octave = std::max(octave, first_octave_);
-  return 2.0 * detail_.roughness * node_size_m(octave);  // geometric series, |noise| <= 1
+  // Geometric series, |noise| <= 1, at the largest ruggedness.
+  return 2.0 * kRuggedMax * detail_.roughness * node_size_m(octave);
+}
+
+double HeightField::ruggedness(double lat_deg, double lon_deg) const {
+  if (!grid_) return 1.0;
+  double dc, dr;
+  grid_->sample(lat_deg, lon_deg, dc, dr);
+  return ruggedness_from(lat_deg, dc, dr);
+}
+
+double HeightField::ruggedness_from(double lat_deg, double dc, double dr) const {
+  double m_per_deg = kPi / 180.0 * radius_m_;
+  double ge = dc / (grid_->dlon_deg * m_per_deg * std::max(std::cos(lat_deg * kPi / 180.0), 0.05));
+  double gn = dr / (std::abs(grid_->dlat_deg) * m_per_deg);
+  return std::clamp(std::sqrt(ge * ge + gn * gn) / kRuggedSlope, kRuggedMin, kRuggedMax);
 }
 
 namespace {
@@ -348,10 +396,18 @@ double HeightField::base_m(double lat_deg, double lon_deg) const {
   return h - 900.0;
 }
 
+double HeightField::base_and_detail(double lat_deg, double lon_deg, double detail) const {
+  if (!grid_) return base_m(lat_deg, lon_deg) + detail;
+  if (detail == 0.0) return grid_->sample(lat_deg, lon_deg);
+  double dc, dr;  // one bicubic sample gives the height and the ruggedness
+  double b = grid_->sample(lat_deg, lon_deg, dc, dr);
+  return b + detail * ruggedness_from(lat_deg, dc, dr);
+}
+
 double HeightField::height_m(double lat_deg, double lon_deg, int max_octave) const {
   double u0 = (lon_deg + 180.0) / 360.0 * lattice_.tiles_x;
   double v0 = (90.0 - lat_deg) / 180.0 * lattice_.tiles_y;
-  return base_m(lat_deg, lon_deg) + detail_m(u0, v0, first_octave_, max_octave);
+  return base_and_detail(lat_deg, lon_deg, detail_m(u0, v0, first_octave_, max_octave));
 }
 
 double HeightField::height_at_lattice(std::int64_t gi, std::int64_t gj, int levels) const {
@@ -367,7 +423,7 @@ double HeightField::height_at_lattice(std::int64_t gi, std::int64_t gj, int leve
   double u0 = static_cast<double>(gi) * scale, v0 = static_cast<double>(gj) * scale;
   double lat = 90.0 - v0 * (180.0 / lattice_.tiles_y);
   double lon = -180.0 + u0 * (360.0 / lattice_.tiles_x);
-  return base_m(lat, lon) + detail_m(u0, v0, first_octave_, birth);
+  return base_and_detail(lat, lon, detail_m(u0, v0, first_octave_, birth));
 }
 
 }  // namespace orrery::terrain

@@ -45,6 +45,7 @@ struct Tile {
   std::vector<float> h;             // raw heights, (2^a + 1)^2, row 0 north
   std::vector<NodeData> nodes;      // levels 0..a-1
   std::vector<float> leaf_own5;     // own 5-point deviation of the level a-1 nodes
+  std::vector<float> leaf_rug;      // bound of HeightField::ruggedness under each of them
   glm::dvec3 centre_dir{0.0};
   double cap_angle = 0;             // angle from centre_dir to the farthest corner
   static std::size_t offset(int k) { return ((std::size_t(1) << (2 * k)) - 1) / 3; }
@@ -109,6 +110,7 @@ struct TerrainLod::Impl {
   double R = 0, step_lat_rad = 0, step_lon_rad = 0;
   detail::FlatMap<NodeEntry, SiblingHash> nodes{1 << 14};
   detail::FlatMap<FineVertex> cache{1 << 16};
+  detail::FlatMap<float> heights{1 << 14};  // node-centre heights for the selection
   detail::FlatMap<std::uint64_t> patch_index{1 << 12};  // key -> (patch << 32) | index
   detail::FlatMap<std::uint8_t, SiblingHash> leaves{1 << 12};
   std::vector<std::uint64_t> worklist;
@@ -221,6 +223,7 @@ struct TerrainLod::Impl {
     t.nodes.assign(Tile::offset(a), NodeData{});
     std::vector<float> own5(Tile::offset(a));
     const double fac = lod_factor();
+    std::vector<float> rug_tmp(std::size_t(1) << (2 * (a - 1)), 1.0f);
     for (int k = a - 1; k >= 0; --k) {
       int cells = 1 << k, s = 1 << (a - k), hs = s / 2;
       for (int iy = 0; iy < cells; ++iy)
@@ -245,14 +248,19 @@ struct TerrainLod::Impl {
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
               }
-            float b = static_cast<float>(hf.detail_bound_m(a));
+            // All virtual octaves, plus a tenth of the relief for the bicubic's overshoot.
+            float b = static_cast<float>(hf.detail_bound_m(a) + 0.1 * (hi - lo));
             // Displayed bounds; over open sea (even with all detail) both are 0: flat.
             nd.hmin = static_cast<float>(hf.display_m(lo - b));
             nd.hmax = static_cast<float>(hf.display_m(hi + b));
             double ds = node_detail_scale(gj0 + static_cast<std::int64_t>(j0) * step, static_cast<std::int64_t>(s) * step);
-            double own = std::max(e, vown(t, a, static_cast<float>(e), nd.hmax, ds));
+            // Ruggedness bound: twice the leaf's mean slope (relief over size), clamped.
+            float rug = static_cast<float>(std::clamp(2.0 * (hi - lo) / hf.node_size_m(a - 1) / HeightField::kRuggedSlope,
+                                                      HeightField::kRuggedMin, HeightField::kRuggedMax));
+            rug_tmp[static_cast<std::size_t>(iy) * cells + ix] = rug;
+            double own = std::max(e, vown(t, a, static_cast<float>(e), nd.hmax, ds, rug));
             nd.own = static_cast<float>(own);
-            nd.eps = static_cast<float>(std::max(own, fac * vown(t, a + 1, static_cast<float>(e), nd.hmax, ds)));
+            nd.eps = static_cast<float>(std::max(own, fac * vown(t, a + 1, static_cast<float>(e), nd.hmax, ds, rug)));
           } else {
             // Own error: this node's centre and edge midpoints (absent or still morphing
             // while it is a leaf) and its children's (what splitting it would add).
@@ -272,19 +280,20 @@ struct TerrainLod::Impl {
         }
     }
     t.leaf_own5.assign(own5.begin() + static_cast<std::ptrdiff_t>(Tile::offset(a - 1)), own5.end());
+    t.leaf_rug = std::move(rug_tmp);
     t.built = true;
   }
 
   // Own deviation of vertices born at virtual level kk (>= a) below a data leaf whose own
   // 5-point deviation is e5: one noise octave plus the interpolated data's curvature,
   // which falls with the square of the node size.
-  double vown(const Tile& t, int kk, float e5, float hmax_display, double detail_scale) const {
+  double vown(const Tile& t, int kk, float e5, float hmax_display, double detail_scale, float rug) const {
     if (kk >= self.levels_) return 0.0;  // no vertices below the deepest level
     const HeightField& hf = *self.height_;
     if (hf.ocean() && hmax_display <= 0.0f) return 0.0;  // flat sea
     // Bicubic between grid samples bends by up to ~half the leaf's deviation at the first
     // virtual level, then falls by 4 per level (quadratic).
-    return amp[kk] * detail_scale + e5 * quarter_pow[kk - t.a];
+    return amp[kk] * detail_scale * rug + e5 * quarter_pow[kk - t.a];
   }
   // Largest detail scale over rows [gj0, gj0 + s] (the equator-most latitude).
   double node_detail_scale(std::int64_t gj0, std::int64_t s) const {
@@ -308,26 +317,28 @@ struct TerrainLod::Impl {
     NodeData nd = t.nodes[Tile::offset(t.a - 1) + li];
     float e5 = t.leaf_own5[li];
     NodeData out = nd;
-    // Height bounds: the grid (bilinear) at the node, plus the leaf's relief scaled to the
-    // node's size (twice, for the bicubic's overshoot), plus the detail still to come.
+    // Height bounds: the exact displayed height of the node's centre vertex (cached; it
+    // is drawn anyway when the node is visible) plus the steepest slope the data and the
+    // detail octaves down to this level can have across the node, plus all finer octaves.
+    // (The grid alone would need every virtual octave as margin: ~400 m on Mars.)
     {
-      const int L = self.levels_, n = (1 << t.a) + 1;
-      double sc = std::ldexp(1.0, -(L - t.a));  // lattice units -> grid cells
-      std::int64_t s = std::int64_t(1) << (L - k);
-      double gx = (static_cast<double>(ix * s) + 0.5 * s) * sc, gy = (static_cast<double>(iy * s) + 0.5 * s) * sc;
-      int x0 = std::min(static_cast<int>(gx), n - 2), y0 = std::min(static_cast<int>(gy), n - 2);
-      double fx = gx - x0, fy = gy - y0;
+      const int L = self.levels_;
       const HeightField& hf = *self.height_;
-      auto H = [&](int i, int j) { return hf.display_m(t.h[static_cast<std::size_t>(j) * n + i]); };
-      double hm = (1 - fy) * ((1 - fx) * H(x0, y0) + fx * H(x0 + 1, y0)) + fy * ((1 - fx) * H(x0, y0 + 1) + fx * H(x0 + 1, y0 + 1));
-      double half = 2.0 * (nd.hmax - nd.hmin) * std::ldexp(1.0, -sh) + bound[k];
-      out.hmin = static_cast<float>(std::max<double>(hm - half, nd.hmin));
-      out.hmax = static_cast<float>(std::min<double>(hm + half, nd.hmax));
+      std::int64_t s = std::int64_t(1) << (L - k);
+      std::int64_t gi = (static_cast<std::int64_t>(t.tx) << L) + ix * s + s / 2;
+      std::int64_t gj = (static_cast<std::int64_t>(t.ty) << L) + iy * s + s / 2;
+      double hc = centre_height(vertex_key(gi, gj), gi, gj);
+      double dem_slope = 2.0 * (nd.hmax - nd.hmin) / hf.node_size_m(t.a - 1);
+      double detail_slope = 2.5 * hf.detail_roughness() * t.leaf_rug[li] * (k - t.a + 1);
+      double half = 0.75 * hf.node_size_m(k) * (dem_slope + detail_slope) + bound[std::min(k + 1, 33)];
+      out.hmin = static_cast<float>(hf.display_m(hc - half));
+      out.hmax = static_cast<float>(hf.display_m(hc + half));
     }
     std::int64_t sk = std::int64_t(1) << (self.levels_ - k);
     double ds = node_detail_scale((static_cast<std::int64_t>(t.ty) << self.levels_) + iy * sk, sk);
-    out.own = static_cast<float>(vown(t, k, e5, nd.hmax, ds));
-    out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 1, e5, nd.hmax, ds)));
+    float rug = t.leaf_rug[li];
+    out.own = static_cast<float>(vown(t, k, e5, nd.hmax, ds, rug));
+    out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 1, e5, nd.hmax, ds, rug)));
     return out;
   }
 
@@ -462,6 +473,14 @@ struct TerrainLod::Impl {
       return t.h[static_cast<std::size_t>(lj >> (L - t.a)) * n + static_cast<std::size_t>(li >> (L - t.a))];
     }
     return static_cast<float>(self.height_->height_at_lattice(gi, gj, L));
+  }
+
+  // Displayed height of a lattice point, from the vertex cache or a height-only cache
+  // (selection needs only this; normals and albedo wait until the vertex is drawn).
+  double centre_height(std::uint64_t key, std::int64_t gi, std::int64_t gj) {
+    auto [h, inserted] = heights.insert(key);
+    if (inserted) *h = static_cast<float>(self.height_->display_m(fine_height(gi, gj)));
+    return *h;
   }
 
   const FineVertex& fine(std::uint64_t key, std::int64_t gi, std::int64_t gj) {
@@ -773,6 +792,7 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   stats_ = LodStats{};
   ++m.frame;
   if (m.cache.size() > (std::size_t(1) << 20)) m.cache.clear();  // bounded memory (~70 MB)
+  if (m.heights.size() > (std::size_t(1) << 20)) m.heights.clear();
   m.nodes.clear();
   m.leaves.clear();
   m.patch_index.clear();

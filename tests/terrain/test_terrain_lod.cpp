@@ -243,7 +243,8 @@ TEST(TerrainLod, NoMagentaInsideTheSilhouette) {
     double lat, lon, alt, heading, pitch;
   };
   for (View v : {View{46.55, 7.98, 2e7, 0, -90}, View{30, 80, 5e6, 0, -70}, View{46, 8, 400e3, 0, -25},
-                 View{-60, 120, 100e3, 45, -10}, View{89.0, 40, 30e3, 180, -20}}) {
+                 View{-60, 120, 100e3, 45, -10}, View{89.0, 40, 30e3, 180, -20},
+                 View{46.5, 8.0, 150, 200, -35}}) {  // close to the ground: detail bounds
     LodCamera cam = e.camera(v.lat, v.lon, v.alt, v.heading, v.pitch);
     cam.viewport_width_px = W;
     cam.viewport_height_px = H;

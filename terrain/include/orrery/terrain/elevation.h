@@ -42,6 +42,8 @@ struct GeoGrid {
   float at(int i, int j) const { return values_m[static_cast<std::size_t>(j) * width + i]; }
   // Bicubic sample at (lat, lon) in degrees; any lon, lat in [-90, 90].
   double sample(double lat_deg, double lon_deg) const;
+  // Same, with the derivatives per column and per row (metres per sample step).
+  double sample(double lat_deg, double lon_deg, double& d_col, double& d_row) const;
   double spacing_deg() const { return dlon_deg; }
   void finish();  // computes min/max and the pole values; call after filling values_m
 };
@@ -67,7 +69,7 @@ struct DetailSettings {
   bool enabled = true;
   // Octave amplitude = roughness * its wavelength (a self-similar slope of ~roughness
   // per octave); octaves start where the lattice is finer than the data.
-  double roughness = 0.012;
+  double roughness = 0.015;
   std::uint32_t seed = 1;
 };
 
@@ -89,12 +91,17 @@ class HeightField {
   const std::string& source() const { return source_; }
   const GeoGrid* grid() const { return grid_.get(); }
   int first_detail_octave() const { return first_octave_; }
+  double detail_roughness() const { return detail_.enabled ? detail_.roughness : 0.0; }
   double octave_amplitude_m(int octave) const;  // 0 below the first detail octave
   // Detail fades poleward of 60 degrees with the lattice cells' width (cos lat), so the
   // noise's slope stays bounded where the lat/lon cells pinch together at a pole.
   static double detail_scale(double lat_deg);
   // Upper bound of |sum of detail octaves >= octave| (for bounding boxes).
   double detail_bound_m(int octave) const;
+  // Detail follows the data's ruggedness: amplitude x clamp(slope / 0.03, 0.25, 1), so
+  // plains stay smooth and mountains get rough. Slope = |grad| of the interpolated DEM.
+  static constexpr double kRuggedMin = 0.25, kRuggedMax = 1.0, kRuggedSlope = 0.03;
+  double ruggedness(double lat_deg, double lon_deg) const;
   // Lattice level whose cell (node) size is about wavelength_m at the equator.
   double node_size_m(int level) const;
 
@@ -116,6 +123,8 @@ class HeightField {
 
  private:
   double detail_m(double u0, double v0, int from_octave, int to_octave) const;
+  double ruggedness_from(double lat_deg, double d_col, double d_row) const;
+  double base_and_detail(double lat_deg, double lon_deg, double detail) const;
 
   std::shared_ptr<const GeoGrid> grid_;
   double radius_m_;

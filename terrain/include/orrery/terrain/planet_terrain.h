@@ -24,7 +24,7 @@ struct TerrainSources {
   Registration dem_registration = Registration::cell;
   std::string albedo_path;          // overrides the preset's colour map (any RGB image)
   bool procedural_detail = true;    // fBm below the data's resolution
-  double detail_roughness = 0.012;  // slope per octave, [0, 0.2]
+  double detail_roughness = 0.015;  // amplitude / wavelength per octave, [0, 0.2]
   bool require_data = false;        // true: no procedural fallback (throws instead)
   friend bool operator==(const TerrainSources&, const TerrainSources&) = default;
 };
