@@ -177,8 +177,8 @@ struct Renderer::Impl {
     glBindFramebuffer(GL_FRAMEBUFFER, hdr_fbo.id());
     glViewport(0, 0, w, h);
     glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-    const float black[4] = {0, 0, 0, 1};
-    glClearNamedFramebufferfv(hdr_fbo.id(), GL_COLOR, 0, black);
+    const float background[4] = {options.background.r, options.background.g, options.background.b, 1};
+    glClearNamedFramebufferfv(hdr_fbo.id(), GL_COLOR, 0, background);
     const float far_depth = 0.0f;  // reversed-Z
     glClearNamedFramebufferfv(hdr_fbo.id(), GL_DEPTH, 0, &far_depth);
 

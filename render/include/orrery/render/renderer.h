@@ -42,6 +42,7 @@ struct RendererOptions {
   int sky_rings = 128;          // sky sphere (SkyGeometry::sphere or raymarch_vertex)
   int sky_segments = 128;
   bool force_sphere = false;    // ignore the terrain mesh (tests, Table 2)
+  glm::vec3 background{0.0f};   // radiance of empty space (tests use magenta to find holes)
   // Eq. 8 form for the tables method; unset = the scene's SceneSettings::eq8.
   std::optional<atmosphere::Eq8Form> eq8;
 };
