@@ -35,9 +35,8 @@ const char* egl_error_name(EGLint e) {
   }
 }
 
-[[noreturn]] void egl_fail(const std::string& what) {
-  throw Error("cannot create a headless OpenGL 4.5 context: " + what + " (" +
-              egl_error_name(eglGetError()) +
+[[noreturn]] void egl_fail(const std::string& what, EGLint error = eglGetError()) {
+  throw Error("cannot create a headless OpenGL 4.5 context: " + what + " (" + egl_error_name(error) +
               "); install Mesa's EGL (libegl-mesa0, libgl1-mesa-dri) or run with a GPU driver");
 }
 
@@ -63,8 +62,9 @@ class EglContext final : public GlContext {
                                   EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
     context_ = eglCreateContext(display_, config, EGL_NO_CONTEXT, ctx_attribs);
     if (context_ == EGL_NO_CONTEXT) {
+      EGLint error = eglGetError();
       eglTerminate(display_);
-      egl_fail("eglCreateContext(4.5 core) failed");
+      egl_fail("eglCreateContext(4.5 core) failed: the driver offers no OpenGL 4.5 core profile", error);
     }
     make_current();
   }

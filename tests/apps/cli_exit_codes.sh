@@ -32,4 +32,9 @@ grep -q "not a directory" "$tmp/err" || { echo "FAIL: message names the problem"
 expect 0 "render one scene" -- "$orrery" render --out "$tmp/o" --scene earth_space --width 32 --height 24
 [ -s "$tmp/o/earth_space.png" ] || { echo "FAIL: PNG written"; fail=1; }
 ls -a "$tmp/o" | grep -q tmp && { echo "FAIL: temporary file left behind"; fail=1; }
+# No GL 4.5 context (driver capped at 3.3, or no driver at all): one clear message, exit 1.
+MESA_GL_VERSION_OVERRIDE=3.3 expect 1 "no 4.5 context" -- "$orrery" render --out "$tmp/g" --scene earth_space --width 16 --height 16
+grep -q "OpenGL 4.5" "$tmp/err" || { echo "FAIL: GL context message"; cat "$tmp/err"; fail=1; }
+LIBGL_DRIVERS_PATH=/nonexistent expect 1 "no GL driver" -- "$orrery" render --out "$tmp/g" --scene earth_space --width 16 --height 16
+grep -q "cannot create a headless OpenGL" "$tmp/err" || { echo "FAIL: driver message"; cat "$tmp/err"; fail=1; }
 exit $fail
