@@ -10,7 +10,14 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
 #include "bench_args.h"
+#include "orrery/atmosphere/reference.h"
+#include "orrery/core/geo.h"
+#include "orrery/render/camera_math.h"
 #include "orrery/core/engine.h"
 #include "orrery/core/file_util.h"
 #include "orrery/render/context.h"
@@ -19,22 +26,62 @@
 
 using namespace orrery;
 
-int main(int argc, char** argv) {
-  std::filesystem::path out = "bench_out";
-  int frames = 5, width = 800, height = 600, view_samples = 32, light_samples = 8;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    std::string a = argv[i];
-    if (a == "--out") out = argv[i + 1];
-    else if (a == "--frames") frames = std::atoi(argv[i + 1]);
-    else if (a == "--width") width = std::atoi(argv[i + 1]);
-    else if (a == "--height") height = std::atoi(argv[i + 1]);
-    else if (a == "--view-samples") view_samples = std::atoi(argv[i + 1]);
-    else if (a == "--light-samples") light_samples = std::atoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "unknown option %s\n", a.c_str());
-      return 2;
+// Mean relative error of the rendered sky against the exact reference integrator, over
+// the pixels of column `col` (or every `stride`-th pixel when col < 0) whose rays miss the
+// ground. The view looks along the sun's azimuth: its central column holds the rays whose
+// vertical plane contains the sun (the table is exact there, flaw A); a view turned 90
+// degrees away puts every ray off-plane.
+static double sky_error(render::GlContext& ctx, render::AtmosphereMethod method, int view_samples, int light_samples,
+                        double heading_offset_deg, int col, int stride) {
+  const int w = 81, h = 61;
+  Engine engine;
+  scene::create_planet(engine, "earth", {true, false});
+  engine.patch_settings([](SceneSettings& st) {
+    st.table_size_h = st.table_size_s = st.table_size_v = 128;  // the paper's table
+    st.parameterisation = TableParameterisation::paper;
+  });
+  Entity cam = scene::create_camera(engine, {35, 0, 1000, 120 + heading_offset_deg, 25, 60});
+  scene::set_sun_zenith_azimuth(engine, 60, 120);
+  engine.update(0);
+  render::RendererOptions opt;
+  opt.method = method;
+  opt.view_samples = view_samples;
+  opt.light_samples = light_samples;
+  opt.force_sphere = true;
+  render::Renderer r(engine, ctx, opt);
+  r.draw(w, h);
+  ImageF img = r.read_hdr();
+  const Transform& tf = engine.registry().get<Transform>(cam);
+  glm::dvec3 sun = engine.registry().get<Sun>(engine.settings().sun).direction;
+  atmosphere::ReferenceIntegrator ref(atmosphere::preset("earth"));
+  glm::dvec3 e = atmosphere::preset("earth").sun_irradiance;
+  double rr = glm::length(tf.position_m);
+  glm::dvec3 up = tf.position_m / rr;
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < h; y += (col >= 0 ? 1 : stride))
+    for (int x = (col >= 0 ? col : 0); x < (col >= 0 ? col + 1 : w); x += stride) {
+      glm::dvec3 d = render::pixel_ray(tf.orientation, geo::deg_to_rad(60), w, h, x, y);
+      double mu = glm::dot(up, d);
+      if (atmosphere::ray_hits_ground(6360e3, rr, mu)) continue;
+      if (glm::dot(d, sun) > std::cos(0.02)) continue;  // the sun's disc
+      auto s = ref.evaluate(rr, mu, glm::dot(up, sun), glm::dot(d, sun));
+      for (int c = 0; c < 3; ++c) {
+        double exact = (s.rayleigh[c] + s.mie[c]) * e[c];
+        sum += std::abs(img.pixel(x, y)[c] - exact) / exact;
+        ++n;
+      }
     }
-  }
+  return n ? sum / n : 0.0;
+}
+
+int main(int argc, char** argv) {
+  bench::BenchArgs args;
+  args.extra = {{"view-samples", 32}, {"light-samples", 8}};
+  args.parse(argc, argv);
+  const auto& out = args.out;
+  const int frames = args.frames, width = args.width, height = args.height;
+  const int view_samples = args.extra["view-samples"], light_samples = args.extra["light-samples"];
   ensure_writable_directory(out);
   auto ctx = render::GlContext::create_headless();
   std::printf("# Table 2 on %s, %dx%d, %d frames each, ray marchers %d view x %d light samples\n",
@@ -88,6 +135,21 @@ int main(int argc, char** argv) {
     std::snprintf(line, sizeof line, "| %d^2 | %.2f | %.2f | %.2f | %.2fx | %.2fx |\n", rows[i].n, 1000 / rows[i].ms,
                   1000 / rows[i + 1].ms, 1000 / rows[i + 2].ms, rows[i + 1].ms / rows[i].ms, rows[i + 2].ms / rows[i].ms);
     md += line;
+  }
+  // Error against the reference at the same settings (sky from 1 km, sun 30 degrees up).
+  md += "\n| method | mean rel. error, rays in the sun's vertical plane | mean rel. error, off-plane rays |\n|---|---|---|\n";
+  csv += "\nmethod,error_in_plane,error_off_plane\n";
+  for (auto method : {render::AtmosphereMethod::tables, render::AtmosphereMethod::raymarch_vertex,
+                      render::AtmosphereMethod::raymarch_fragment}) {
+    double in_plane = sky_error(*ctx, method, view_samples, light_samples, 0.0, 40, 1);
+    double off_plane = sky_error(*ctx, method, view_samples, light_samples, 90.0, -1, 4);
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %.3f %% | %.3f %% |\n", render::to_string(method), 100 * in_plane,
+                  100 * off_plane);
+    md += line;
+    std::printf("%s", line);
+    std::snprintf(line, sizeof line, "%s,%.6f,%.6f\n", render::to_string(method), in_plane, off_plane);
+    csv += line;
   }
   write_file_atomic(out / "table2.csv", csv);
   write_file_atomic(out / "table2.md", md);

@@ -57,4 +57,13 @@ glm::dquat look_rotation(const glm::dvec3& forward_in, const glm::dvec3& up_hint
   return glm::quat_cast(m);
 }
 
+glm::dvec3 sun_direction_at(double day_of_year, double hours, const Calendar& c) {
+  // Solar longitude from the equinox, then the declination of the sub-solar point.
+  double ls = 2 * kPi * (day_of_year - c.equinox_day) / c.year_days;
+  double declination = std::asin(std::sin(deg_to_rad(c.obliquity_deg)) * std::sin(ls));
+  // Noon at longitude 0 when hours = day_hours / 2; the sub-solar point moves west.
+  double subsolar_lon = -2 * kPi * (hours / c.day_hours - 0.5);
+  return unit_from_lat_lon(declination, subsolar_lon);
+}
+
 }  // namespace orrery::geo

@@ -97,3 +97,16 @@ TEST(Geo, FrameConventions) {
   glm::dvec3 camup = r * glm::dvec3(0, 1, 0);
   EXPECT_NEAR(camup.z, 1, 1e-12);
 }
+
+TEST(Geo, SunFromDateAndTime) {
+  using namespace geo;
+  // Equinox noon at longitude 0: the sun is overhead at (0, 0).
+  glm::dvec3 s = sun_direction_at(80, 12);
+  EXPECT_NEAR(s.x, 1, 1e-9);
+  // June solstice noon: declination +23.44 degrees.
+  glm::dvec3 j = sun_direction_at(80 + 365.2422 / 4, 12);
+  EXPECT_NEAR(rad_to_deg(std::asin(j.z)), 23.44, 1e-6);
+  // 18 h UTC: the sub-solar point is at 90 W.
+  glm::dvec3 e = sun_direction_at(80, 18);
+  EXPECT_NEAR(e.y, -1, 1e-9);
+}

@@ -19,6 +19,7 @@
 #include "orrery/core/components.h"
 #include "orrery/core/error.h"
 #include "orrery/core/file_util.h"
+#include "orrery/core/geo.h"
 #include "orrery/core/image.h"
 #include "orrery/render/context.h"
 #include "orrery/render/renderer.h"
@@ -449,6 +450,14 @@ class Viewer {
       if (ImGui::SliderFloat("sun zenith (deg)", &sun_zenith_, 0.0f, 180.0f) |
           ImGui::SliderFloat("sun azimuth (deg)", &sun_azimuth_, -180.0f, 180.0f))
         scene::set_sun_zenith_azimuth(engine_, sun_zenith_, sun_azimuth_);
+      // Or from the date and time (a mean sun; Mars uses its own tilt, year and sol).
+      bool date_changed = ImGui::SliderFloat("day of year", &day_of_year_, 1.0f, 669.0f, "%.0f");
+      date_changed |= ImGui::SliderFloat("time at lon 0 (h)", &hours_, 0.0f, 24.66f, "%.2f");
+      if (date_changed) {
+        geo::Calendar cal;
+        if (engine_.registry().get<Planet>(planet_).preset == "mars") cal = {25.19, 668.6, 24.66, 0.0};
+        scene::set_sun_direction(engine_, geo::sun_direction_at(day_of_year_, hours_, cal));
+      }
       float exposure = static_cast<float>(engine_.settings().exposure);
       if (ImGui::SliderFloat("exposure", &exposure, 0.1f, 100.0f, "%.2f", ImGuiSliderFlags_Logarithmic))
         engine_.patch_settings([&](SceneSettings& s) { s.exposure = exposure; });
@@ -552,6 +561,7 @@ class Viewer {
   int exit_status_ = 0, frames_ = 0, screenshot_count_ = 0;
   std::string screenshot_request_, last_recompute_;
   double last_recompute_ms_ = 0, frame_ms_ = 0;
+  float day_of_year_ = 172, hours_ = 12;
   float sun_zenith_ = 40, sun_azimuth_ = 120, goto_[3] = {46.5f, 9.0f, 3000.0f};
 };
 
