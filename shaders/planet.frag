@@ -3,6 +3,8 @@
 // perspective. ATMOSPHERE_MODE: 0 none (T = 1), 2 per-fragment ray marching of Eq. 5,
 // 3 per-vertex ray marching (values interpolated). Mode 1, the precomputed tables
 // (Eq. 8), is planet_tables.frag.
+// Depth test before shading: hidden fragments cost nothing (software rasterisers too).
+layout(early_fragment_tests) in;
 #ifndef ATMOSPHERE_MODE
 #define ATMOSPHERE_MODE 0
 #endif

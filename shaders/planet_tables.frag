@@ -2,6 +2,8 @@
 // Planet pass with the precomputed tables: Eq. 8 for the light scattered between viewer
 // and ground (paper or corrected form, atmosphere_eq8), Eqs. 9-12 for the attenuated,
 // Lambert-reflected sunlight (albedo / pi). All in evaluate.glsl, shared with the CPU.
+// Depth test before shading: hidden fragments cost nothing (software rasterisers too).
+layout(early_fragment_tests) in;
 #include "common/view.glsl"
 #include "common/albedo.glsl"
 #include "atmosphere/evaluate.glsl"

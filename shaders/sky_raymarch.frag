@@ -1,5 +1,7 @@
 #version 450 core
 // Sky by per-fragment ray marching of Eq. 5 (the Table 2 baseline at equal image quality).
+// Depth test before shading: hidden fragments cost nothing (software rasterisers too).
+layout(early_fragment_tests) in;
 #include "common/view.glsl"
 #include "atmosphere/raymarch.glsl"
 #ifdef SKY_SPHERE

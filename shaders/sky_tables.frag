@@ -2,6 +2,8 @@
 // Sky from the precomputed tables (paper section 4.2): one 3D lookup per fragment for the
 // whole ray, phase applied from the 1D table, the viewer outside the atmosphere moved to
 // its boundary (evaluate.glsl). Full-screen triangle, or the paper's sky sphere.
+// Depth test before shading: hidden fragments cost nothing (software rasterisers too).
+layout(early_fragment_tests) in;
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
 #include "common/albedo.glsl"
@@ -38,18 +40,24 @@ void main() {
   float b = dot(u_camera_position, dir);
   float c = dot(u_camera_position, u_camera_position) - u_ground_radius_m * u_ground_radius_m;
   float disc = b * b - c;
-  vec3 radiance;
+  AtmosphereScattering s = sky_radiance(r, mu, mu_s, nu);
+  vec3 radiance = (s.rayleigh + s.mie) * u_sun_irradiance;
   if (disc >= 0.0 && -b - sqrt(disc) > 0.0) {
     float d = c / (-b + sqrt(disc));  // near root without cancellation
     vec3 p = u_camera_position + dir * d;
     vec3 n = normalize(p);
-    radiance = terrain_radiance(r, mu, mu_s, nu, d, dot(n, u_sun_direction),
-                                surface_albedo(u_ground_albedo, p)) * u_sun_irradiance;
-  } else {
-    AtmosphereScattering s = sky_radiance(r, mu, mu_s, nu);
-    radiance = (s.rayleigh + s.mie) * u_sun_irradiance;
-    if (!ray_hits_ground(max(r, atmosphere_bottom_radius_m), mu))
-      radiance += sun_disc_radiance(dir) * view_transmittance(r, mu, -1.0);
+    vec3 albedo = surface_albedo(u_ground_albedo, p);
+#ifdef GROUND_IS_BOTTOM
+    // The reference sphere is the atmosphere's bottom (Earth's sea level): the table's
+    // ground ray ends exactly there, so the whole-ray lookup already is Eq. 8's segment.
+    float mu_s_g = clamp((r * mu_s + d * nu) / length(p), -1.0, 1.0);
+    radiance += ground_radiance(length(p), mu_s_g, dot(n, u_sun_direction), albedo) *
+                view_transmittance(r, mu, -1.0) * u_sun_irradiance;
+#else
+    radiance = terrain_radiance(r, mu, mu_s, nu, d, dot(n, u_sun_direction), albedo) * u_sun_irradiance;
+#endif
+  } else if (!ray_hits_ground(max(r, atmosphere_bottom_radius_m), mu)) {
+    radiance += sun_disc_radiance(dir) * view_transmittance(r, mu, -1.0);
   }
   out_radiance = vec4(radiance, 1.0);
 }

@@ -61,8 +61,8 @@ int run_render(const std::vector<std::string>& argv) {
   options.light_samples = static_cast<int>(args.integer("light-samples", 8, 1, 4096));
   ensure_writable_directory(out);
   auto ctx = render::GlContext::create_headless();
-  std::printf("%-24s %12s %10s %10s %10s %10s\n", "scene", "precompute_ms", "sky_ms", "planet_ms", "tonemap_ms",
-              "frame_ms");
+  std::printf("%-24s %12s %12s %10s %10s %10s %10s\n", "scene", "precompute_ms", "first_frame", "sky_ms", "planet_ms",
+              "tonemap_ms", "frame_ms");
   for (const auto* s : todo) {
     Engine engine;
     if (auto dp = args.value("data-path")) engine.data_path().prepend(*dp);
@@ -73,6 +73,11 @@ int run_render(const std::vector<std::string>& argv) {
     double precompute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     (void)st;
     render::Renderer renderer(engine, *ctx, options);
+    // The first frame compiles the shaders and uploads tables and meshes; the timings are
+    // those of the second, steady frame.
+    auto t_first = std::chrono::steady_clock::now();
+    renderer.draw(width, height);
+    double first_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_first).count();
     renderer.draw(width, height);
     auto path = out / (s->name + ".png");
     write_png(path, renderer.read_srgb8());
@@ -81,8 +86,8 @@ int run_render(const std::vector<std::string>& argv) {
       auto it = t.cpu_ms.find(pass);
       return it == t.cpu_ms.end() ? 0.0 : it->second;
     };
-    std::printf("%-24s %12.1f %10.2f %10.2f %10.2f %10.2f\n", s->name.c_str(), precompute_ms, ms("sky"), ms("planet"),
-                ms("tonemap"), t.total_ms);
+    std::printf("%-24s %12.1f %12.1f %10.2f %10.2f %10.2f %10.2f\n", s->name.c_str(), precompute_ms, first_ms, ms("sky"),
+                ms("planet"), ms("tonemap"), t.total_ms);
     std::fflush(stdout);
   }
   std::printf("wrote %zu image(s) to %s (renderer: %s)\n", todo.size(), out.string().c_str(),

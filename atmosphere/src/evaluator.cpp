@@ -81,6 +81,13 @@ inline vec4 texture(const sampler3D& s, vec3 uvw) {
   return mix(mix(a0, b0, y.f), mix(a1, b1, y.f), z.f);
 }
 
+// textureLod(s, x, 0): the shader samples with an explicit level (the tables have no
+// mipmaps) so that lookups inside branches need no derivatives and the branches stay real.
+template <class S, class X>
+inline vec4 textureLod(const S& s, X x, float) {
+  return texture(s, x);
+}
+
 // The shader's global scope: uniforms as members, functions as member functions.
 struct Shader : AtmosphereUniforms {
   sampler2D atmosphere_transmittance;

@@ -41,6 +41,13 @@ void PlanetMeshGpu::upload(const std::vector<PlanetVertex>& v, const std::vector
 
 void PlanetMeshGpu::update_sphere(double radius_m, const glm::dvec3& cam, const glm::vec3& albedo, int rings,
                                   int segments) {
+  // The camera-relative vertices are rebuilt (in double) only when something changed.
+  if (rings == sphere_rings_ && segments == sphere_segments_ && cam == sphere_camera_ && radius_m == sphere_radius_ &&
+      albedo == sphere_albedo_)
+    return;
+  sphere_camera_ = cam;
+  sphere_radius_ = radius_m;
+  sphere_albedo_ = albedo;
   if (rings != sphere_rings_ || segments != sphere_segments_) {
     sphere_indices_.clear();
     // Rows 0..rings (pole to pole), columns 0..segments (seam duplicated).

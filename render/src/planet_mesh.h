@@ -34,6 +34,9 @@ class PlanetMeshGpu {
   std::vector<PlanetVertex> scratch_;
   std::vector<std::uint32_t> sphere_indices_;
   int sphere_rings_ = 0, sphere_segments_ = 0;
+  glm::dvec3 sphere_camera_{0.0};
+  double sphere_radius_ = -1.0;
+  glm::vec3 sphere_albedo_{-1.0f};
 };
 
 }  // namespace orrery::render

@@ -320,8 +320,12 @@ struct Renderer::Impl {
           glDisable(GL_CULL_FACE);
           stats.triangles += sky_mesh.triangle_count();
         } else {
-          const gl::Program& prog = mode == 2 ? program("fullscreen.vert", "sky_raymarch.frag")
-                                              : program("fullscreen.vert", "sky_tables.frag");
+          // Earth's reference sphere is the atmosphere's bottom: the sky pass's uncovered
+          // ground then needs no Eq. 8 segment of its own (a cheaper shader variant).
+          bool ground_is_bottom = std::abs(p.reference_radius_m - atmo.bottom_radius_m) < 1.0;
+          const gl::Program& prog =
+              mode == 2 ? program("fullscreen.vert", "sky_raymarch.frag")
+                        : program("fullscreen.vert", "sky_tables.frag", ground_is_bottom ? "#define GROUND_IS_BOTTOM 1\n" : "");
           set_view_uniforms(prog, vu);
           if (mode == 2) {
             set_raymarch_uniforms(prog, atmo);

@@ -2,7 +2,7 @@
 // (GLSL 4.50, functions only, no main, no #version: #include it after your #version).
 //
 // This file is also compiled as C++ (atmosphere/src/evaluator.cpp includes it with
-// ORRERY_CPU defined, glm providing vec3 & co and texture() emulating GL_LINEAR with
+// ORRERY_CPU defined, glm providing vec3 & co and textureLod() emulating GL_LINEAR with
 // CLAMP_TO_EDGE in float), so the CPU evaluator and the shaders run the same lines.
 // Rules that keep it valid in both: float literals with an f suffix, no struct
 // constructors, no inout/out parameters, no arrays, callees defined before callers.
@@ -119,7 +119,7 @@ vec2 transmittance_uv(float r, float mu) {
               texel_coord(clamp(u_h, 0.0f, 1.0f), atmosphere_transmittance_size.y));
 }
 vec3 transmittance_to_top(float r, float mu) {
-  return vec3(texture(atmosphere_transmittance, transmittance_uv(r, mu)));
+  return vec3(textureLod(atmosphere_transmittance, transmittance_uv(r, mu), 0.0f));
 }
 
 // Fraction of the sun's disc above the horizon at r; the limb is straight across the
@@ -203,15 +203,15 @@ AtmosphereScattering scattering_lookup(float r, float mu, float mu_s, bool hits_
                                        bool outside) {
   vec3 uvw = scattering_uvw(r, mu, mu_s, hits_ground, outside);
   AtmosphereScattering s;
-  s.rayleigh = vec3(texture(atmosphere_rayleigh, uvw));
-  s.mie = vec3(texture(atmosphere_mie, uvw));
+  s.rayleigh = vec3(textureLod(atmosphere_rayleigh, uvw, 0.0f));
+  s.mie = vec3(textureLod(atmosphere_mie, uvw, 0.0f));
   return s;
 }
 // ---- 1D phase table ----
 vec2 phase_lookup(float nu) {
   const float pi = 3.14159265358979f;
   float u = acos(clamp_cosine(nu)) / pi;
-  return vec2(texture(atmosphere_phase, texel_coord(u, atmosphere_phase_size)));
+  return vec2(textureLod(atmosphere_phase, texel_coord(u, atmosphere_phase_size), 0.0f));
 }
 AtmosphereScattering apply_phase(AtmosphereScattering s, float nu) {
   vec2 p = phase_lookup(nu);

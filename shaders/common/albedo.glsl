@@ -11,5 +11,5 @@ vec3 surface_albedo(vec3 vertex_albedo, vec3 world_position) {
   const float pi = 3.14159265358979;
   float u = (degrees(lon) - u_albedo_lon_left_deg) / 360.0;
   float v = 0.5 - lat / pi;
-  return texture(u_albedo_map, vec2(fract(u), v)).rgb;
+  return textureLod(u_albedo_map, vec2(fract(u), v), 0.0).rgb;  // no mipmaps; fine inside branches
 }

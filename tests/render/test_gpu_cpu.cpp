@@ -121,9 +121,15 @@ Comparison compare(const scene::CameraPose& pose, double sun_zenith, double sun_
         ++out.ground;
       } else if (double dg = sphere_hit(tf.position_m, dir, radius); dg > 0) {
         // Not covered by the mesh but on the reference sphere: the sky pass shades the
-        // smooth ground there (sky_tables.frag).
-        glm::dvec3 n = glm::normalize(tf.position_m + dir * dg);
-        cpu = ev.terrain_radiance(rr, mu, mu_s, nu, float(dg), float(glm::dot(n, sun)), glm::vec3(0.3f)) * e;
+        // smooth ground there (sky_tables.frag; Earth's sphere is the atmosphere's bottom,
+        // so the whole-ray lookup is the segment).
+        glm::vec3 p(tf.position_m + dir * dg);
+        glm::vec3 n = glm::normalize(p);
+        float rg = glm::length(p), dgf = float(dg);
+        float mu_s_g = std::clamp((rr * mu_s + dgf * nu) / rg, -1.0f, 1.0f);
+        auto s = ev.sky_radiance(rr, mu, mu_s, nu);
+        cpu = (s.rayleigh + s.mie + ev.ground_radiance(rg, mu_s_g, glm::dot(n, sun_f), glm::vec3(0.3f)) *
+                                        ev.view_transmittance(rr, mu, -1.0f)) * e;
         ++out.sky;
       } else {
         atmosphere::AtmosphereScattering s = ev.sky_radiance(rr, mu, mu_s, nu);
