@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
   struct Row {
     int n;
     std::string method;
-    double ms;
+    double ms, sky_ms;
   };
   std::vector<Row> rows;
   for (int n : {128, 256, 512}) {
@@ -114,27 +115,69 @@ int main(int argc, char** argv) {
       opt.force_sphere = true;
       render::Renderer r(engine, *ctx, opt);
       r.draw(width, height);  // warm-up: shader compile, buffer allocation
-      double total = 0;
+      double total = 0, sky = 0;
       for (int f = 0; f < frames; ++f) {
         engine.update(1.0 / 30);
         r.draw(width, height);
         total += r.timings().total_ms;
+        sky += r.timings().cpu_ms.count("sky") ? r.timings().cpu_ms.at("sky") : 0.0;
       }
-      rows.push_back({n, render::to_string(method), total / frames});
+      rows.push_back({n, render::to_string(method), total / frames, sky / frames});
       std::printf("N=%4d %-18s %9.2f ms  %8.2f fps\n", n, render::to_string(method), total / frames,
                   1000.0 / (total / frames));
       std::fflush(stdout);
     }
   }
-  std::string csv = "vertices_per_sphere,method,frame_ms,fps\n";
+  std::string csv = "vertices_per_sphere,method,frame_ms,fps,sky_pass_ms\n";
   std::string md = "| N^2 | tables fps | per-vertex march fps | per-fragment march fps | tables / per-vertex | tables / per-fragment |\n|---|---|---|---|---|---|\n";
   for (const auto& r : rows)
-    csv += std::to_string(r.n) + "^2," + r.method + "," + std::to_string(r.ms) + "," + std::to_string(1000.0 / r.ms) + "\n";
+    csv += std::to_string(r.n) + "^2," + r.method + "," + std::to_string(r.ms) + "," + std::to_string(1000.0 / r.ms) +
+           "," + std::to_string(r.sky_ms) + "\n";
   for (std::size_t i = 0; i + 2 < rows.size(); i += 3) {
     char line[256];
     std::snprintf(line, sizeof line, "| %d^2 | %.2f | %.2f | %.2f | %.2fx | %.2fx |\n", rows[i].n, 1000 / rows[i].ms,
                   1000 / rows[i + 1].ms, 1000 / rows[i + 2].ms, rows[i + 1].ms / rows[i].ms, rows[i + 2].ms / rows[i].ms);
     md += line;
+  }
+  // The sky pass alone (the sky sphere of each row): tables against per-fragment marching.
+  md += "\n| N^2 | sky pass ms, tables | sky pass ms, per-fragment march | ratio |\n|---|---|---|---|\n";
+  for (std::size_t i = 0; i + 2 < rows.size(); i += 3) {
+    char line[256];
+    std::snprintf(line, sizeof line, "| %d^2 | %.2f | %.2f | %.1fx |\n", rows[i].n, rows[i].sky_ms, rows[i + 2].sky_ms,
+                  rows[i + 2].sky_ms / std::max(1e-9, rows[i].sky_ms));
+    md += line;
+  }
+  // The sky pass from the ground, where the sky fills the screen (full-screen pass).
+  md += "\n| sky from 1 km, full screen | tables ms | per-fragment march ms | ratio |\n|---|---|---|---|\n";
+  {
+    double ms[2] = {0, 0};
+    int k = 0;
+    for (auto method : {render::AtmosphereMethod::tables, render::AtmosphereMethod::raymarch_fragment}) {
+      Engine engine;
+      scene::create_planet(engine, "earth", {true, false});
+      scene::create_camera(engine, {35, 0, 1000, 120, 45, 90});
+      scene::set_sun_zenith_azimuth(engine, 60, 120);
+      engine.update(0);
+      render::RendererOptions opt;
+      opt.method = method;
+      opt.view_samples = view_samples;
+      opt.light_samples = light_samples;
+      opt.measure_passes = true;
+      opt.force_sphere = true;
+      render::Renderer r(engine, *ctx, opt);
+      r.draw(width, height);
+      for (int f = 0; f < frames; ++f) {
+        r.draw(width, height);
+        ms[k] += r.timings().cpu_ms.at("sky") / frames;
+      }
+      ++k;
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "| %dx%d | %.2f | %.2f | %.1fx |\n", width, height, ms[0], ms[1], ms[1] / ms[0]);
+    md += line;
+    std::printf("%s", line);
+    csv += "\nsky_from_ground_tables_ms,sky_from_ground_raymarch_fragment_ms\n" + std::to_string(ms[0]) + "," +
+           std::to_string(ms[1]) + "\n";
   }
   // Error against the reference at the same settings (sky from 1 km, sun 30 degrees up).
   md += "\n| method | mean rel. error, rays in the sun's vertical plane | mean rel. error, off-plane rays |\n|---|---|---|\n";
