@@ -2,7 +2,8 @@
 add_test(NAME cli.exit_codes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_exit_codes.sh $<TARGET_FILE:orrery>)
 set_tests_properties(cli.exit_codes PROPERTIES LABELS cli TIMEOUT 120)
 add_test(NAME viewer.xvfb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:orrery>
-         ${CMAKE_CURRENT_SOURCE_DIR}/viewer_commands.txt)
+         ${CMAKE_CURRENT_SOURCE_DIR}/viewer_commands.txt ${CMAKE_CURRENT_SOURCE_DIR}/viewer_flyover_commands.txt
+         ${PROJECT_SOURCE_DIR}/scripts)
 set_tests_properties(viewer.xvfb PROPERTIES LABELS "cli;gl;viewer" TIMEOUT 400)
 orrery_add_test(NAME test_viewer_camera
   SOURCES test_camera_controller.cpp ${PROJECT_SOURCE_DIR}/apps/orrery/viewer/camera_controller.cpp

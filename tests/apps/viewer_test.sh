@@ -5,6 +5,8 @@
 set -u
 orrery="$1"
 commands="$2"
+flyover="$3"
+scripts="$4"
 command -v Xvfb >/dev/null || { echo "FAIL: Xvfb not installed (apt-get install xvfb)"; exit 1; }
 tmp=$(mktemp -d)
 display=""
@@ -37,5 +39,14 @@ before=$(grep '^pixel 400 300' "$tmp/out.txt" | sed -n 1p | cut -d' ' -f8-)
 after=$(grep '^pixel 400 300' "$tmp/out.txt" | sed -n 2p | cut -d' ' -f8-)
 [ -n "$before" ] && [ "$before" != "$after" ] || { echo "FAIL: render unchanged by the panel write ($before / $after)"; fail=1; }
 [ -s "$tmp/viewer.png" ] || { echo "FAIL: no screenshot"; fail=1; }
+# A flyover plays in real time in the window, pauses and steps.
+DISPLAY="$display" timeout 300 "$orrery" view "$scripts/earth_tour.lua" --commands "$flyover" --out "$tmp" \
+  --width 320 --height 240 --fixed-step >"$tmp/fly.txt" 2>&1 || { echo "FAIL: viewer with a script"; cat "$tmp/fly.txt"; fail=1; }
+poses=$(grep '^frame' "$tmp/fly.txt" | sed 's/.*; camera \(.*\); t = .*/\1/')
+n_moving=$(echo "$poses" | sed -n 1,5p | sort -u | wc -l)
+[ "$n_moving" -ge 3 ] || { echo "FAIL: the flyover did not move the camera"; echo "$poses"; fail=1; }
+p6=$(echo "$poses" | sed -n 6p); p7=$(echo "$poses" | sed -n 7p); p8=$(echo "$poses" | sed -n 8p)
+[ -n "$p6" ] && [ "$p6" = "$p7" ] || { echo "FAIL: paused but the camera moved ($p6 / $p7)"; fail=1; }
+[ "$p8" != "$p7" ] || { echo "FAIL: step did not advance the flyover"; fail=1; }
 [ $fail -eq 0 ] && echo "viewer test passed"
 exit $fail

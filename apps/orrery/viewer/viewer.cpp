@@ -43,10 +43,19 @@ class Viewer {
     host_.set_print([this](std::string_view s) { log(std::string(s)); });
     // Tables rebuild in the background; the old ones render until the new are ready.
     engine_.service<atmosphere::AtmosphereTables>().asynchronous = true;
-    planet_ = scene::create_planet(engine_, o.planet);
+    // A script builds its own scene; the viewer adds a planet, camera and sun only where
+    // the script (or its absence) left none.
+    if (!o.script.empty()) {
+      auto r = host_.start_file_task(o.script);
+      log(r.ok ? "script " + o.script.string() + " started" : "script error: " + r.error);
+    }
+    if (!scene::active_planet(engine_).valid()) scene::create_planet(engine_, o.planet);
     camera_ = CameraController({20, 10, 2e7, 0, -90, 50});
-    camera_entity_ = scene::create_camera(engine_, camera_.pose());
-    scene::set_sun_zenith_azimuth(engine_, 40, 120);
+    if (!scene::active_camera(engine_).valid()) scene::create_camera(engine_, camera_.pose());
+    camera_entity_ = scene::active_camera(engine_);
+    camera_.set_pose(scene::camera_pose(engine_, camera_entity_));
+    last_pose_ = camera_.pose();
+    if (!engine_.registry().alive(engine_.settings().sun)) scene::set_sun_zenith_azimuth(engine_, 40, 120);
     render::RendererOptions ro;
     ro.measure_passes = true;  // per-pass times for the Stats window
     renderer_ = std::make_unique<render::Renderer>(engine_, *window_, ro);
@@ -63,10 +72,6 @@ class Viewer {
       ImGui_ImplGlfw_ScrollCallback(w, x, y);
       if (!ImGui::GetIO().WantCaptureMouse) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->wheel_ += y;
     });
-    if (!o.script.empty()) {
-      auto r = host_.start_file_task(o.script);
-      log(r.ok ? "script " + o.script.string() + " started" : "script error: " + r.error);
-    }
     if (!o.commands.empty()) {
       std::ifstream in(o.commands);
       if (!in) throw Error("cannot read commands file '" + o.commands.string() + "'");
@@ -104,6 +109,13 @@ class Viewer {
   }
 
  private:
+  static bool same_pose(const scene::CameraPose& a, const scene::CameraPose& b) {
+    auto near = [](double x, double y, double tol) { return std::abs(x - y) <= tol; };
+    return near(a.lat_deg, b.lat_deg, 1e-9) && near(a.lon_deg, b.lon_deg, 1e-9) &&
+           near(a.alt_m, b.alt_m, 1e-6 * std::max(1.0, std::abs(a.alt_m))) && near(a.heading_deg, b.heading_deg, 1e-6) &&
+           near(a.pitch_deg, b.pitch_deg, 1e-6) && near(a.fov_deg, b.fov_deg, 1e-9);
+  }
+
   static scripting::HostOptions host_options(const ViewerOptions& o) {
     scripting::HostOptions h;
     h.out_dir = o.out_dir;
@@ -139,12 +151,6 @@ class Viewer {
     }
     std::string out = console_.submit(line);
     if (!out.empty()) log(out);
-    // A script may have moved the active camera: follow it.
-    Entity cam = scene::active_camera(engine_);
-    if (cam.valid()) {
-      camera_entity_ = cam;
-      camera_.set_pose(scene::camera_pose(engine_, cam));
-    }
   }
 
   void viewer_command(const std::string& cmd) {
@@ -212,13 +218,13 @@ class Viewer {
   // The parameter panel's write path (also :set): one field of the selected planet's
   // atmosphere, validated with its range before it reaches the engine.
   void set_parameter(const std::string& field, const std::vector<double>& values) {
-    auto params = engine_.registry().get<atmosphere::AtmosphereComponent>(planet_).params;
+    auto params = engine_.registry().get<atmosphere::AtmosphereComponent>(planet()).params;
     auto ptrs = atmosphere::field_values(params, field.rfind("atmosphere.", 0) == 0 ? field : "atmosphere." + field);
     if (values.size() != ptrs.size() && values.size() != 1)
       throw Error(field + " takes " + std::to_string(ptrs.size()) + " value(s)");
     for (std::size_t i = 0; i < ptrs.size(); ++i) *ptrs[i] = values.size() == 1 ? values[0] : values[i];
     atmosphere::validate(params, {{field, "viewer panel"}});
-    engine_.registry().replace<atmosphere::AtmosphereComponent>(planet_, {params});
+    engine_.registry().replace<atmosphere::AtmosphereComponent>(planet(), {params});
   }
 
   std::string next_screenshot_name() {
@@ -272,6 +278,15 @@ class Viewer {
     for (auto& k : held_keys_) --k.frames;
     std::erase_if(held_keys_, [](const HeldKey& k) { return k.frames < 0; });
 
+    // A script (a flyover, the console) may move or switch the active camera: follow it.
+    Entity active = scene::active_camera(engine_);
+    if (active.valid()) {
+      scene::CameraPose now = scene::camera_pose(engine_, active);
+      if (active != camera_entity_ || !same_pose(now, last_pose_)) {
+        camera_entity_ = active;
+        camera_.set_pose(now);
+      }
+    }
     int fw, fh;
     window_->framebuffer_size(fw, fh);
     scene::CameraPose before = camera_.pose();
@@ -281,6 +296,7 @@ class Viewer {
         p.heading_deg != before.heading_deg || p.pitch_deg != before.pitch_deg || p.fov_deg != before.fov_deg ||
         frames_ == 0)
       scene::set_camera_pose(engine_, camera_entity_, p);
+    last_pose_ = scene::camera_pose(engine_, camera_entity_);
   }
 
   void frame(double dt) {
@@ -370,7 +386,12 @@ class Viewer {
     line += "; skipped:";
     for (auto& n : s.systems_skipped) line += " " + n;
     line += "; last recompute: " + (last_recompute_.empty() ? std::string("none") : last_recompute_);
-    return line;
+    char pose[160];
+    Entity cam = scene::active_camera(engine_);
+    const scene::CameraPose p = cam.valid() ? scene::camera_pose(engine_, cam) : camera_.pose();
+    std::snprintf(pose, sizeof pose, "; camera %.4f %.4f %.1f m; t = %.3f s", p.lat_deg, p.lon_deg, p.alt_m,
+                  engine_.sim_time_s());
+    return line + pose;
   }
 
   void draw_overlay() {
@@ -415,17 +436,17 @@ class Viewer {
     ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 390, 10), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize(ImVec2(380, io.DisplaySize.y * 0.6f), ImGuiCond_FirstUseEver);
     ImGui::Begin("Parameters");
-    const auto& planet = engine_.registry().get<Planet>(planet_);
-    ImGui::Text("planet: %s", planet.name.c_str());
+    const auto& planet_info = engine_.registry().get<Planet>(planet());
+    ImGui::Text("planet: %s", planet_info.name.c_str());
     for (const auto& name : atmosphere::preset_names()) {
       ImGui::SameLine();
       if (ImGui::SmallButton(name.c_str())) {
         auto params = atmosphere::preset(name);
-        engine_.registry().replace<atmosphere::AtmosphereComponent>(planet_, {params});
+        engine_.registry().replace<atmosphere::AtmosphereComponent>(planet(), {params});
       }
     }
     if (ImGui::CollapsingHeader("Atmosphere", ImGuiTreeNodeFlags_DefaultOpen)) {
-      auto params = engine_.registry().get<atmosphere::AtmosphereComponent>(planet_).params;
+      auto params = engine_.registry().get<atmosphere::AtmosphereComponent>(planet()).params;
       for (const auto& info : atmosphere::field_infos()) {
         auto ptrs = atmosphere::field_values(params, info.name);
         float v[3];
@@ -455,7 +476,7 @@ class Viewer {
       date_changed |= ImGui::SliderFloat("time at lon 0 (h)", &hours_, 0.0f, 24.66f, "%.2f");
       if (date_changed) {
         geo::Calendar cal;
-        if (engine_.registry().get<Planet>(planet_).preset == "mars") cal = {25.19, 668.6, 24.66, 0.0};
+        if (engine_.registry().get<Planet>(planet()).preset == "mars") cal = {25.19, 668.6, 24.66, 0.0};
         scene::set_sun_direction(engine_, geo::sun_direction_at(day_of_year_, hours_, cal));
       }
       float exposure = static_cast<float>(engine_.settings().exposure);
@@ -548,7 +569,9 @@ class Viewer {
   scripting::Console console_;
   std::unique_ptr<render::Renderer> renderer_;
   CameraController camera_;
-  Entity planet_, camera_entity_;
+  Entity planet() const { return scene::active_planet(engine_); }
+  Entity camera_entity_;
+  scene::CameraPose last_pose_;
   std::deque<std::string> console_log_, pending_commands_;
   std::vector<std::string> history_;
   int history_pos_ = 0;
