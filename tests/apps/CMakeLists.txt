@@ -9,3 +9,6 @@ orrery_add_test(NAME test_viewer_camera
   SOURCES test_camera_controller.cpp ${PROJECT_SOURCE_DIR}/apps/orrery/viewer/camera_controller.cpp
   DEPS orrery::render orrery::core LABELS viewer)
 target_include_directories(test_viewer_camera PRIVATE ${PROJECT_SOURCE_DIR}/apps/orrery)
+add_test(NAME package.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.find_package PROPERTIES LABELS cli TIMEOUT 300)
