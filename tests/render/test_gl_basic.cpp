@@ -6,6 +6,7 @@
 
 #include "orrery/atmosphere/parameters.h"
 #include "orrery/core/engine.h"
+#include "gl_test_context.h"
 #include "orrery/render/context.h"
 #include "orrery/render/renderer.h"
 #include "orrery/render/scene.h"
@@ -13,15 +14,12 @@
 using namespace orrery;
 
 namespace {
-std::unique_ptr<render::GlContext>& context() {
-  static std::unique_ptr<render::GlContext> ctx = render::GlContext::create_headless();
-  return ctx;
-}
+render::GlContext* context() { return &test::gl_context(); }
 }  // namespace
 
 TEST(GlBasic, ContextIs45Core) {
-  auto& ctx = context();
-  ASSERT_TRUE(ctx);
+  render::GlContext* ctx = context();
+  ASSERT_NE(ctx, nullptr);
   std::string v = ctx->version();
   EXPECT_GE(v.size(), 3u);
   EXPECT_TRUE(v.rfind("4.5", 0) == 0 || v.rfind("4.6", 0) == 0) << v;

@@ -17,6 +17,7 @@
 #include "orrery/core/engine.h"
 #include "orrery/core/geo.h"
 #include "orrery/render/camera_math.h"
+#include "gl_test_context.h"
 #include "orrery/render/context.h"
 #include "orrery/render/renderer.h"
 #include "orrery/render/scene.h"
@@ -26,10 +27,7 @@ using namespace orrery;
 
 namespace {
 
-render::GlContext& context() {
-  static std::unique_ptr<render::GlContext> ctx = render::GlContext::create_headless();
-  return *ctx;
-}
+render::GlContext& context() { return test::gl_context(); }
 
 std::shared_ptr<const atmosphere::TableSet> small_tables(atmosphere::Parameterisation param,
                                                          const std::string& planet = "earth") {

@@ -12,6 +12,7 @@
 #include "orrery/core/engine.h"
 #include "orrery/core/geo.h"
 #include "orrery/render/camera_math.h"
+#include "gl_test_context.h"
 #include "orrery/render/context.h"
 #include "orrery/render/renderer.h"
 #include "orrery/render/scene.h"
@@ -21,10 +22,7 @@ using namespace orrery;
 
 namespace {
 
-render::GlContext& context() {
-  static std::unique_ptr<render::GlContext> ctx = render::GlContext::create_headless();
-  return *ctx;
-}
+render::GlContext& context() { return test::gl_context(); }
 
 struct Shot {
   ImageF hdr;
