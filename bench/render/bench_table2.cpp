@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <algorithm>
+#include <utility>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -178,6 +179,38 @@ int main(int argc, char** argv) {
     std::printf("%s", line);
     csv += "\nsky_from_ground_tables_ms,sky_from_ground_raymarch_fragment_ms\n" + std::to_string(ms[0]) + "," +
            std::to_string(ms[1]) + "\n";
+  }
+  // Sky geometry at equal output: the paper's sky sphere (128^2) against a full-screen
+  // triangle, tables method, from orbit and from the ground (SkyGeometry::automatic picks
+  // the faster: the sphere outside the atmosphere, full screen inside).
+  md += "\n| view | sky pass ms, sphere | sky pass ms, full screen |\n|---|---|---|\n";
+  csv += "\nview,sky_sphere_ms,sky_fullscreen_ms\n";
+  for (const auto& [name, pose] : {std::pair<const char*, scene::CameraPose>{"orbit, 9000 km", {30, 0, 9e6, 0, -90, 60}},
+                                   {"ground, 1 km", {35, 0, 1000, 120, 45, 90}}}) {
+    double ms[2] = {0, 0};
+    for (int g = 0; g < 2; ++g) {
+      Engine engine;
+      scene::create_planet(engine, "earth", {true, false});
+      scene::create_camera(engine, pose);
+      scene::set_sun_zenith_azimuth(engine, 60, 120);
+      engine.update(0);
+      render::RendererOptions opt;
+      opt.sky_geometry = g == 0 ? render::SkyGeometry::sphere : render::SkyGeometry::fullscreen;
+      opt.measure_passes = true;
+      opt.force_sphere = true;
+      render::Renderer r(engine, *ctx, opt);
+      r.draw(width, height);
+      for (int f = 0; f < frames; ++f) {
+        r.draw(width, height);
+        ms[g] += r.timings().cpu_ms.at("sky") / frames;
+      }
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f |\n", name, ms[0], ms[1]);
+    md += line;
+    std::printf("%s", line);
+    std::snprintf(line, sizeof line, "%s,%.3f,%.3f\n", name, ms[0], ms[1]);
+    csv += line;
   }
   // Error against the reference at the same settings (sky from 1 km, sun 30 degrees up).
   md += "\n| method | mean rel. error, rays in the sun's vertical plane | mean rel. error, off-plane rays |\n|---|---|---|\n";

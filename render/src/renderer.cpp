@@ -303,7 +303,10 @@ struct Renderer::Impl {
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GEQUAL);
         glDepthMask(GL_FALSE);
-        if (mode == 3 || options.sky_geometry == SkyGeometry::sphere) {
+        bool outside = glm::length(cam_rel_planet) > atmo.top_radius_m;
+        bool use_sphere = options.sky_geometry == SkyGeometry::sphere ||
+                          (options.sky_geometry == SkyGeometry::automatic && outside);
+        if (mode == 3 || use_sphere) {
           // The paper's sky sphere just inside the outer boundary, front faces culled.
           sky_mesh.update_sphere(atmo.top_radius_m * 0.9999, cam_rel_planet, glm::vec3(0), options.sky_rings,
                                  options.sky_segments);

@@ -29,12 +29,15 @@ struct PassTimings {
 // or per vertex (O'Neil 2005), as the baseline of the paper's Table 2. `none` draws the
 // planet lit by unattenuated sunlight (the paper's "terrain only" timings of Table 1).
 enum class AtmosphereMethod { tables, raymarch_fragment, raymarch_vertex, none };
-enum class SkyGeometry { fullscreen, sphere };  // sphere: the paper's front-face-culled shell
+// sphere: the paper's front-face-culled shell; automatic: the faster of the two at equal
+// output (BENCHMARKS.md): the shell from outside the atmosphere, where it covers only the
+// atmosphere's disc, a full-screen triangle from inside.
+enum class SkyGeometry { automatic, fullscreen, sphere };
 
 struct RendererOptions {
   bool measure_passes = false;  // glFinish after each pass so CPU timings are per pass
   AtmosphereMethod method = AtmosphereMethod::tables;
-  SkyGeometry sky_geometry = SkyGeometry::fullscreen;
+  SkyGeometry sky_geometry = SkyGeometry::automatic;
   int view_samples = 32;        // ray marchers only
   int light_samples = 8;
   int planet_rings = 128;       // tessellated sphere (until terrain, or far away)
