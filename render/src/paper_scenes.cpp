@@ -16,7 +16,7 @@ const std::vector<SceneDescription>& paper_scenes() {
       {"alps_midday", "The Alps at midday", "earth", {46.4, 8.6, 3000, 80, -1.5, 60}, 28, 180, 10},
       {"mars_space", "Mars from space", "mars", {10, -60, 1.2e7, 180, -90, 40}, 40, 120, 12},
       // Over the canyon's southern rim, looking north across Valles Marineris.
-      {"valles_marineris", "Valles Marineris", "mars", {-12, -72, 12000, 0, -12, 60}, 50, 120, 16},
+      {"valles_marineris", "Valles Marineris", "mars", {-16, -72, 1.5e5, 0, -35, 60}, 45, 110, 14},
   };
   return scenes;
 }
