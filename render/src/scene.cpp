@@ -81,17 +81,17 @@ static Transform transform_from_pose(const Engine& engine, const CameraPose& pos
 }
 
 static void validate_pose(const CameraPose& p) {
-  auto check = [](const char* name, double v, double lo, double hi) {
-    if (!std::isfinite(v) || v < lo || v > hi)
-      throw Error(std::string("camera.") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
-                  ", " + std::to_string(hi) + "]");
+  auto check = [](const char* name, double v, Range r) {
+    if (!std::isfinite(v) || v < r.min || v > r.max)
+      throw Error(std::string("camera.") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(r.min) +
+                  ", " + std::to_string(r.max) + "]");
   };
-  check("lat_deg", p.lat_deg, -90, 90);
-  check("lon_deg", p.lon_deg, -360, 360);
-  check("alt_m", p.alt_m, -1e5, 1e12);
-  check("heading_deg", p.heading_deg, -360, 360);
-  check("pitch_deg", p.pitch_deg, -90, 90);
-  check("fov_deg", p.fov_deg, 0.01, 179);
+  check("lat_deg", p.lat_deg, camera_range::lat_deg);
+  check("lon_deg", p.lon_deg, camera_range::lon_deg);
+  check("alt_m", p.alt_m, camera_range::alt_m);
+  check("heading_deg", p.heading_deg, camera_range::heading_deg);
+  check("pitch_deg", p.pitch_deg, camera_range::pitch_deg);
+  check("fov_deg", p.fov_deg, camera_range::fov_deg);
 }
 
 Entity create_camera(Engine& engine, const CameraPose& pose) {
@@ -107,7 +107,8 @@ Entity create_camera(Engine& engine, const CameraPose& pose) {
 Entity create_camera_look_at(Engine& engine, const glm::dvec3& position, const glm::dvec3& look_at, double fov_deg) {
   glm::dvec3 fwd = look_at - position;
   if (!(glm::length(fwd) > 0)) throw Error("camera: look_at equals position");
-  if (!(fov_deg >= 0.01 && fov_deg <= 179)) throw Error("camera.fov_deg = " + std::to_string(fov_deg) + " is outside [0.01, 179]");
+  if (!(fov_deg >= camera_range::fov_deg.min && fov_deg <= camera_range::fov_deg.max))
+    throw Error("camera.fov_deg = " + std::to_string(fov_deg) + " is outside [0.01, 179]");
   Registry& reg = engine.registry();
   Entity e = reg.create();
   glm::dvec3 up = glm::length(position) > 0 ? glm::normalize(position) : glm::dvec3(0, 0, 1);

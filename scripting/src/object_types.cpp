@@ -65,15 +65,17 @@ ObjectType make_camera_type() {
   t.name = "camera";
   t.doc = "a camera over the active planet; the newest camera is the active one";
   t.properties = {
-      pose_property<&P::lat_deg>("lat_deg", "deg", -90, 90, "latitude of the camera"),
-      pose_property<&P::lon_deg>("lon_deg", "deg", -360, 360, "longitude, east positive"),
-      pose_property<&P::alt_m>("alt_m", "m", -1e5, 1e12,
+      pose_property<&P::lat_deg>("lat_deg", "deg", scene::camera_range::lat_deg.min, scene::camera_range::lat_deg.max, "latitude of the camera"),
+      pose_property<&P::lon_deg>("lon_deg", "deg", scene::camera_range::lon_deg.min, scene::camera_range::lon_deg.max, "longitude, east positive"),
+      pose_property<&P::alt_m>("alt_m", "m", scene::camera_range::alt_m.min, scene::camera_range::alt_m.max,
                                "altitude above the reference radius (sea level, areoid)"),
-      pose_property<&P::heading_deg>("heading_deg", "deg", -360, 360,
+      pose_property<&P::heading_deg>("heading_deg", "deg", scene::camera_range::heading_deg.min,
+                                     scene::camera_range::heading_deg.max,
                                      "view direction clockwise from north (90 = east)"),
-      pose_property<&P::pitch_deg>("pitch_deg", "deg", -90, 90,
+      pose_property<&P::pitch_deg>("pitch_deg", "deg", scene::camera_range::pitch_deg.min,
+                                   scene::camera_range::pitch_deg.max,
                                    "view direction above the local horizontal (+90 = zenith)"),
-      pose_property<&P::fov_deg>("fov_deg", "deg", 0.01, 179, "vertical field of view"),
+      pose_property<&P::fov_deg>("fov_deg", "deg", scene::camera_range::fov_deg.min, scene::camera_range::fov_deg.max, "vertical field of view"),
   };
   Property pos;
   pos.name = "position";

@@ -25,6 +25,15 @@ Entity create_planet(Engine& engine, const std::string& preset, const PlanetOpti
 Entity active_planet(const Engine& engine);  // null_entity if none
 void set_active_planet(Engine& engine, Entity planet);
 
+// Valid ranges of the pose fields (the C++ API and the Lua property table share them).
+struct Range {
+  double min, max;
+};
+namespace camera_range {
+inline constexpr Range lat_deg{-90, 90}, lon_deg{-360, 360}, alt_m{-1e5, 1e12};
+inline constexpr Range heading_deg{-360, 360}, pitch_deg{-90, 90}, fov_deg{0.01, 179};
+}  // namespace camera_range
+
 struct CameraPose {
   double lat_deg = 0, lon_deg = 0, alt_m = 1e7;
   double heading_deg = 0, pitch_deg = 0, fov_deg = 60;
