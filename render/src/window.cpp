@@ -19,7 +19,7 @@ class GlfwWindow final : public Window {
       const char* msg = nullptr;
       glfwGetError(&msg);
       throw Error(std::string("cannot open a window: GLFW init failed (") + (msg ? msg : "no display?") +
-                  "); set DISPLAY (e.g. run under Xvfb) or use --headless");
+                  "); set DISPLAY (e.g. run under Xvfb); orrery render and orrery run --headless need no display");
     }
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
