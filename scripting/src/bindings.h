@@ -35,11 +35,5 @@ std::string atmosphere_view_help(lua_State* L, int idx);
 // Completion candidates of an atmosphere view at idx (empty when not one).
 std::vector<std::string> atmosphere_view_fields(lua_State* L, int idx);
 
-// Minimal OpenEXR writer (uncompressed scanlines, float RGBA), atomic.
-struct ImageFView {
-  int width, height;
-  const float* rgba;
-};
-void write_exr(const std::string& path, const ImageFView& image);
 
 }  // namespace orrery::scripting

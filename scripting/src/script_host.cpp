@@ -286,7 +286,7 @@ void ScriptHost::Impl::render_frame(int width, int height, const fs::path& path,
   if (path.empty()) return;
   if (path.extension() == ".exr") {
     ImageF img = r.read_hdr();
-    write_exr(path.string(), ImageFView{img.width, img.height, img.rgba.data()});
+    write_exr(path, img);
   } else {
     write_png(path, r.read_srgb8());
   }

@@ -37,6 +37,8 @@ void write_png(const std::filesystem::path& path, const Image8& image);
 Image8 read_image8(const std::filesystem::path& path, int want_channels = 0);
 // 16-bit grayscale PNG. Throws orrery::Error if the file is not a 16-bit grey PNG.
 Image16 read_png16(const std::filesystem::path& path);
+// OpenEXR (uncompressed float RGBA scanlines), atomically. Throws orrery::Error.
+void write_exr(const std::filesystem::path& path, const ImageF& image);
 // Raw float dump with a small header ("ORRF", w, h), for tests and EXR-less HDR output.
 void write_float_image(const std::filesystem::path& path, const ImageF& image);
 

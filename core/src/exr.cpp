@@ -1,13 +1,16 @@
 // A minimal OpenEXR writer: one part, scanlines, no compression, 32-bit float A, B, G, R
 // (channels in the alphabetical order the format requires). Enough for HDR read-back of
 // orrery.render{out = "x.exr"}; any EXR reader opens it.
+#include <cstdint>
 #include <cstring>
+#include <span>
+#include <vector>
 
-#include "bindings.h"
 #include "orrery/core/error.h"
 #include "orrery/core/file_util.h"
+#include "orrery/core/image.h"
 
-namespace orrery::scripting {
+namespace orrery {
 
 namespace {
 struct Bytes {
@@ -28,8 +31,10 @@ struct Bytes {
 };
 }  // namespace
 
-void write_exr(const std::string& path, const ImageFView& img) {
-  if (img.width <= 0 || img.height <= 0 || !img.rgba) throw Error("write_exr: empty image for " + path);
+void write_exr(const std::filesystem::path& path, const ImageF& img) {
+  if (img.width <= 0 || img.height <= 0 ||
+      img.rgba.size() != static_cast<std::size_t>(img.width) * img.height * 4)
+    throw Error("write_exr: invalid image for " + path.string());
   const char* channels[] = {"A", "B", "G", "R"};
   const int source_channel[] = {3, 2, 1, 0};
   Bytes b;
@@ -80,4 +85,4 @@ void write_exr(const std::string& path, const ImageFView& img) {
   write_file_atomic(path, std::span<const std::uint8_t>(b.v.data(), b.v.size()));
 }
 
-}  // namespace orrery::scripting
+}  // namespace orrery
