@@ -28,6 +28,27 @@
 
 using namespace orrery;
 
+// Mean sky-pass time over `frames` steady frames (after a warm-up) of the plain-sphere
+// Earth seen from `pose`, sun 30 degrees up at azimuth 120.
+static double sky_pass_ms(render::GlContext& ctx, const scene::CameraPose& pose, render::RendererOptions opt,
+                          int frames, int width, int height) {
+  Engine engine;
+  scene::create_planet(engine, "earth", {true, false});
+  scene::create_camera(engine, pose);
+  scene::set_sun_zenith_azimuth(engine, 60, 120);
+  engine.update(0);
+  opt.measure_passes = true;
+  opt.force_sphere = true;
+  render::Renderer r(engine, ctx, opt);
+  r.draw(width, height);
+  double ms = 0;
+  for (int f = 0; f < frames; ++f) {
+    r.draw(width, height);
+    ms += r.timings().cpu_ms.at("sky") / frames;
+  }
+  return ms;
+}
+
 // Mean relative error of the rendered sky against the exact reference integrator, over
 // the pixels of column `col` (or every `stride`-th pixel when col < 0) whose rays miss the
 // ground. The view looks along the sun's azimuth: its central column holds the rays whose
@@ -151,27 +172,15 @@ int main(int argc, char** argv) {
   // The sky pass from the ground, where the sky fills the screen (full-screen pass).
   md += "\n| sky from 1 km, full screen | tables ms | per-fragment march ms | ratio |\n|---|---|---|---|\n";
   {
-    double ms[2] = {0, 0};
+    const scene::CameraPose ground{35, 0, 1000, 120, 45, 90};
+    double ms[2];
     int k = 0;
     for (auto method : {render::AtmosphereMethod::tables, render::AtmosphereMethod::raymarch_fragment}) {
-      Engine engine;
-      scene::create_planet(engine, "earth", {true, false});
-      scene::create_camera(engine, {35, 0, 1000, 120, 45, 90});
-      scene::set_sun_zenith_azimuth(engine, 60, 120);
-      engine.update(0);
       render::RendererOptions opt;
       opt.method = method;
       opt.view_samples = view_samples;
       opt.light_samples = light_samples;
-      opt.measure_passes = true;
-      opt.force_sphere = true;
-      render::Renderer r(engine, *ctx, opt);
-      r.draw(width, height);
-      for (int f = 0; f < frames; ++f) {
-        r.draw(width, height);
-        ms[k] += r.timings().cpu_ms.at("sky") / frames;
-      }
-      ++k;
+      ms[k++] = sky_pass_ms(*ctx, ground, opt, frames, width, height);
     }
     char line[256];
     std::snprintf(line, sizeof line, "| %dx%d | %.2f | %.2f | %.1fx |\n", width, height, ms[0], ms[1], ms[1] / ms[0]);
@@ -187,23 +196,11 @@ int main(int argc, char** argv) {
   csv += "\nview,sky_sphere_ms,sky_fullscreen_ms\n";
   for (const auto& [name, pose] : {std::pair<const char*, scene::CameraPose>{"orbit, 9000 km", {30, 0, 9e6, 0, -90, 60}},
                                    {"ground, 1 km", {35, 0, 1000, 120, 45, 90}}}) {
-    double ms[2] = {0, 0};
+    double ms[2];
     for (int g = 0; g < 2; ++g) {
-      Engine engine;
-      scene::create_planet(engine, "earth", {true, false});
-      scene::create_camera(engine, pose);
-      scene::set_sun_zenith_azimuth(engine, 60, 120);
-      engine.update(0);
       render::RendererOptions opt;
       opt.sky_geometry = g == 0 ? render::SkyGeometry::sphere : render::SkyGeometry::fullscreen;
-      opt.measure_passes = true;
-      opt.force_sphere = true;
-      render::Renderer r(engine, *ctx, opt);
-      r.draw(width, height);
-      for (int f = 0; f < frames; ++f) {
-        r.draw(width, height);
-        ms[g] += r.timings().cpu_ms.at("sky") / frames;
-      }
+      ms[g] = sky_pass_ms(*ctx, pose, opt, frames, width, height);
     }
     char line[256];
     std::snprintf(line, sizeof line, "| %s | %.2f | %.2f |\n", name, ms[0], ms[1]);
