@@ -215,9 +215,21 @@ struct Renderer::Impl {
         white_point = mean > 0.0f && e.x > 0.0f && e.y > 0.0f && e.z > 0.0f ? e / mean : glm::vec3(1.0f);
       }
 
-      const terrain::AlbedoSource* sky_albedo = nullptr;
-      if (const auto* ts = engine.try_service<terrain::TerrainService>(); ts && ts->planet() == planet)
-        sky_albedo = ts->albedo();
+      // The planet's terrain mesh and colour map (none when it has no terrain, or in tests
+      // that ask for the smooth sphere of albedo 0.3).
+      const terrain::TerrainMesh* mesh = nullptr;
+      const terrain::AlbedoSource* albedo_src = nullptr;
+      if (const auto* ts = engine.try_service<terrain::TerrainService>();
+          ts && ts->planet() == planet && !options.force_sphere) {
+        mesh = ts->mesh();
+        albedo_src = ts->albedo();
+      }
+      // Binds a pass's program with the view and the atmosphere method's inputs.
+      auto use_program = [&](const gl::Program& prog, int m) {
+        set_view_uniforms(prog, vu);
+        if (m >= 2) set_raymarch_uniforms(prog, atmo);
+        else if (m == 1) bind_tables(prog);
+      };
       int mode = !has_atmosphere ? 0
                  : options.method == AtmosphereMethod::tables           ? 1
                  : options.method == AtmosphereMethod::raymarch_fragment ? 2
@@ -244,24 +256,16 @@ struct Renderer::Impl {
         auto t0 = clock_type::now();
         std::string defines = "#define ATMOSPHERE_MODE " + std::to_string(mode) + "\n";
         const char* fragment = mode == 1 ? "planet_tables.frag" : "planet.frag";
-        const terrain::TerrainMesh* mesh = nullptr;
-        const terrain::AlbedoSource* albedo_src = nullptr;
-        if (const auto* ts = engine.try_service<terrain::TerrainService>(); ts && ts->planet() == planet) {
-          mesh = ts->mesh();
-          albedo_src = ts->albedo();
-        }
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GREATER);
         glEnable(GL_CULL_FACE);
         glCullFace(GL_BACK);
         std::string geometry;
-        if (mesh && !mesh->patches.empty() && !options.force_sphere) {
+        if (mesh && !mesh->patches.empty()) {
           // The terrain system's patches (Röttger LOD, geomorphed, culled).
           if (terrain_gpu.sync(*mesh)) stats.add("render.terrain_uploads");
           const gl::Program& prog = program("terrain.vert", fragment, defines);
-          set_view_uniforms(prog, vu);
-          if (mode >= 2) set_raymarch_uniforms(prog, atmo);
-          if (mode == 1) bind_tables(prog);
+          use_program(prog, mode);
           bind_albedo(prog, albedo_src);
           glUniform1i(prog.uniform("u_ocean"), mesh->ocean && !(albedo_src && albedo_src->has_image()) ? 1 : 0);
           glUniform3f(prog.uniform("u_ocean_albedo"), 0.02f, 0.035f, 0.06f);
@@ -274,10 +278,8 @@ struct Renderer::Impl {
           planet_mesh.update_sphere(p.reference_radius_m, cam_rel_planet, glm::vec3(0.3f, 0.3f, 0.3f),
                                     options.planet_rings, options.planet_segments);
           const gl::Program& prog = program("planet.vert", fragment, defines);
-          set_view_uniforms(prog, vu);
-          if (mode >= 2) set_raymarch_uniforms(prog, atmo);
-          if (mode == 1) bind_tables(prog);
-          bind_albedo(prog, options.force_sphere ? nullptr : albedo_src);
+          use_program(prog, mode);
+          bind_albedo(prog, albedo_src);
           planet_mesh.draw();
           ++draw_calls;
           stats.draw_calls += 1;
@@ -314,9 +316,7 @@ struct Renderer::Impl {
               mode == 3   ? program("sky_sphere_vertex.vert", "sky_sphere_vertex.frag")
               : mode == 2 ? program("sky_sphere.vert", "sky_raymarch.frag", "#define SKY_SPHERE 1\n")
                           : program("sky_sphere.vert", "sky_tables.frag", "#define SKY_SPHERE 1\n");
-          set_view_uniforms(prog, vu);
-          if (mode >= 2) set_raymarch_uniforms(prog, atmo);
-          else bind_tables(prog);
+          use_program(prog, mode);
           glEnable(GL_CULL_FACE);
           glCullFace(glm::length(cam_rel_planet) < atmo.top_radius_m * 0.9999 ? GL_FRONT : GL_BACK);
           sky_mesh.draw();
@@ -329,14 +329,11 @@ struct Renderer::Impl {
           const gl::Program& prog =
               mode == 2 ? program("fullscreen.vert", "sky_raymarch.frag")
                         : program("fullscreen.vert", "sky_tables.frag", ground_is_bottom ? "#define GROUND_IS_BOTTOM 1\n" : "");
-          set_view_uniforms(prog, vu);
-          if (mode == 2) {
-            set_raymarch_uniforms(prog, atmo);
-          } else {
-            bind_tables(prog);
+          use_program(prog, mode);
+          if (mode == 1) {
             glUniform1f(prog.uniform("u_ground_radius_m"), float(p.reference_radius_m));
             glUniform3f(prog.uniform("u_ground_albedo"), 0.3f, 0.3f, 0.3f);
-            bind_albedo(prog, options.force_sphere ? nullptr : sky_albedo);
+            bind_albedo(prog, albedo_src);
           }
           glBindVertexArray(empty_vao.id());
           glDrawArrays(GL_TRIANGLES, 0, 3);
