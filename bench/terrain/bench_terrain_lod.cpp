@@ -25,7 +25,7 @@ struct Key {
 
 int main(int argc, char** argv) {
   std::string planet = argc > 1 ? argv[1] : "earth";
-  int frames = argc > 2 ? std::max(2, std::atoi(argv[2])) : 60;
+  int frames = argc > 2 ? std::max(2, std::atoi(argv[2])) : 300;
   double tau = argc > 3 ? std::atof(argv[3]) : 1.0;
   DataPath dp;
   TerrainSources src;
@@ -44,23 +44,55 @@ int main(int argc, char** argv) {
               "1920x1080, fov 60; load+build %.2f s (1 thread)\n",
               planet.c_str(), pt.elevation_source.c_str(), pt.albedo_source.c_str(), layout.tiles_x,
               layout.tiles_y, (1 << layout.grid_log2) + 1, tree.levels(), tau, build_s);
-  // Path: keyframes interpolated in lat/lon and log-altitude. Altitudes above the ground.
-  std::vector<Key> keys = planet == "mars"
-      ? std::vector<Key>{{"outside", 18, -134, 8e6, 0, -90}, {"entering", 18, -134, 80e3, 0, -30},
-                         {"ground (Olympus Mons)", 18.4, -133.9, 300, 90, -5}, {"pole", 89.5, 0, 3000, 180, -10}}
-      : std::vector<Key>{{"outside", 46, 8, 2e7, 0, -90}, {"entering", 46, 8, 100e3, 0, -30},
-                         {"ground (Alps)", 46.55, 7.98, 300, 150, -5}, {"pole", 89.5, 0, 3000, 180, -10}};
+  // Path: four segments, each interpolating from its start to its end key in lat/lon,
+  // log-altitude (above the ground), heading and pitch, at the viewer's own pace
+  // (CameraController: speed = height per second): `frames` frames at 60 fps each.
+  //   outside:  20 000 km -> 100 km, looking down;
+  //   entering: 100 km -> 300 m above the Alps, pitching up towards the horizon;
+  //   ground:   300 m above the ground at 300 m/s, turning 60 degrees;
+  //   pole:     a jump (the first frame is cold) to 3 km above 89.5 N, turning a full circle.
+  const double seconds = frames / 60.0;
+  const double R = pt.radius_m;
+  auto ahead = [&](Key k, double dist_m, double heading_deg) {  // dist_m along heading_deg
+    double h = geo::deg_to_rad(heading_deg);
+    k.lat += dist_m * std::cos(h) / R * 180.0 / 3.14159265358979;
+    k.lon += dist_m * std::sin(h) / (R * std::cos(geo::deg_to_rad(k.lat))) * 180.0 / 3.14159265358979;
+    return k;
+  };
+  struct Segment {
+    Key from, to;
+  };
+  std::vector<Segment> path;
+  if (planet == "mars") {
+    Key g{"ground (Olympus Mons)", 18.4, -133.9, 300, 90, -5};
+    Key g1 = ahead(g, 300.0 * seconds, 120);
+    g1.heading = 150;
+    path = {{{"outside", 18, -134, 8e6, 0, -90}, {"", 18, -134, 80e3, 0, -90}},
+            {{"entering", 18, -134, 80e3, 0, -30}, g},
+            {g, g1},
+            {{"pole", 89.5, 0, 3000, 180, -10}, {"", 89.5, 0, 3000, 540, -10}}};
+  } else {
+    Key g{"ground (Alps)", 46.55, 7.98, 300, 150, -5};
+    Key g1 = ahead(g, 300.0 * seconds, 180);
+    g1.heading = 210;
+    path = {{{"outside", 46, 8, 2e7, 0, -90}, {"", 46, 8, 100e3, 0, -90}},
+            {{"entering", 46, 8, 100e3, 0, -30}, g},
+            {g, g1},
+            {{"pole", 89.5, 0, 3000, 180, -10}, {"", 89.5, 0, 3000, 540, -10}}};
+  }
   TerrainMesh mesh;
-  std::printf("\nCPU = this thread's CPU time (one core); wall includes time lost to other processes.\n");
-  std::printf("| segment | frames | LOD+cull CPU ms mean / max | LOD+cull wall ms mean | mesh CPU ms mean | "
-              "LOD+cull+mesh CPU ms | triangles mean / max | patches | max error px |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  for (std::size_t s = 0; s < keys.size(); ++s) {
-    const Key& a = keys[s];
-    const Key& b = keys[std::min(s + 1, keys.size() - 1)];
-    double sel = 0, sel_max = 0, wall = 0, msh = 0, tri = 0, tri_max = 0, err = 0, patches = 0;
+  std::printf("\nCPU = this thread's CPU time (one core); wall includes time lost to other processes.\n"
+              "%d frames per segment (%.1f s at 60 fps). first = the segment's first frame; the other\n"
+              "columns are over the remaining frames.\n", frames, seconds);
+  std::printf("| segment | frames | first frame LOD+cull CPU ms | LOD+cull CPU ms mean / max | LOD+cull wall ms mean | "
+              "mesh CPU ms mean | LOD+cull+mesh CPU ms | triangles mean / max | patches | max error px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Segment& seg : path) {
+    const Key& a = seg.from;
+    const Key& b = seg.to;
+    double sel = 0, sel_max = 0, first = 0, wall = 0, msh = 0, tri = 0, tri_max = 0, err = 0, patches = 0;
     for (int f = 0; f < frames; ++f) {
-      double t = s + 1 < keys.size() ? static_cast<double>(f) / frames : 0.0;
+      double t = static_cast<double>(f) / (frames - 1);
       double lat = a.lat + t * (b.lat - a.lat), lon = a.lon + t * (b.lon - a.lon);
       double alt = std::exp(std::log(a.alt_m) + t * (std::log(b.alt_m) - std::log(a.alt_m)));
       double heading = a.heading + t * (b.heading - a.heading), pitch = a.pitch + t * (b.pitch - a.pitch);
@@ -71,6 +103,11 @@ int main(int argc, char** argv) {
       cam.position_m = pos;
       cam.orientation = geo::look_rotation(fwd, glm::normalize(pos));
       const LodStats& st = tree.update(cam, mesh);
+      err = std::max(err, st.max_pixel_error);
+      if (f == 0) {
+        first = st.select_cpu_ms;
+        continue;
+      }
       sel += st.select_cpu_ms;
       sel_max = std::max(sel_max, st.select_cpu_ms);
       wall += st.select_ms;
@@ -78,7 +115,6 @@ int main(int argc, char** argv) {
       tri += static_cast<double>(st.triangles);
       tri_max = std::max(tri_max, static_cast<double>(st.triangles));
       patches += static_cast<double>(st.patches);
-      err = std::max(err, st.max_pixel_error);
       if (std::getenv("BENCH_VERBOSE"))
         std::printf("  frame %d: visited %lld refined %lld forced %lld leaves %lld culled %lld tiles %lld/%lld "
                     "new verts %lld sel %.3f mesh %.3f\n", f, (long long)st.nodes_visited, (long long)st.nodes_refined,
@@ -86,9 +122,9 @@ int main(int argc, char** argv) {
                     (long long)st.tiles_visible, (long long)st.tiles_culled, (long long)st.vertices_computed,
                     st.select_cpu_ms, st.mesh_cpu_ms);
     }
-    std::printf("| %s | %d | %.3f / %.3f | %.3f | %.3f | %.3f | %.0f / %.0f | %.0f | %.3f |\n", a.name, frames,
-                sel / frames, sel_max, wall / frames, msh / frames, (sel + msh) / frames, tri / frames, tri_max,
-                patches / frames, err);
+    const double n = frames - 1;
+    std::printf("| %s | %d | %.3f | %.3f / %.3f | %.3f | %.3f | %.3f | %.0f / %.0f | %.0f | %.3f |\n", a.name, frames,
+                first, sel / n, sel_max, wall / n, msh / n, (sel + msh) / n, tri / n, tri_max, patches / n, err);
   }
   return 0;
 }

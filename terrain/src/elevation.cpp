@@ -82,12 +82,15 @@ double GeoGrid::sample(double lat_deg, double lon_deg, double& d_col, double& d_
   double wx[4], dx[4];
   catmull_rom(fx, wx);
   catmull_rom_d(fx, dx);
+  int cols[4];  // wrapped once, not per row
+  cols[0] = wrap(x0 - 1, width);
+  for (int k = 1; k < 4; ++k) cols[k] = cols[k - 1] + 1 == width ? 0 : cols[k - 1] + 1;
   auto row = [&](int j, double& d) {
     const float* r = &values_m[static_cast<std::size_t>(j) * width];
     double s = 0;
     d = 0;
     for (int k = 0; k < 4; ++k) {
-      float v = r[wrap(x0 - 1 + k, width)];
+      float v = r[cols[k]];
       s += wx[k] * v;
       d += dx[k] * v;
     }
@@ -293,6 +296,7 @@ HeightField::HeightField(std::shared_ptr<const GeoGrid> grid, double radius_m, b
     min_m_ = -6000.0f;
     max_m_ = 6000.0f;
   }
+  for (int o = 0; o < kAmplitudeTable; ++o) amplitude_[o] = detail_.roughness * node_size_m(o);
   float d = static_cast<float>(detail_bound_m(first_octave_));
   min_m_ -= d;
   max_m_ += d;
@@ -304,6 +308,7 @@ double HeightField::node_size_m(int level) const {
 
 double HeightField::octave_amplitude_m(int octave) const {
   if (!detail_.enabled || octave < first_octave_) return 0.0;
+  if (octave < kAmplitudeTable) return amplitude_[octave];
   return detail_.roughness * node_size_m(octave);
 }
 
@@ -347,9 +352,10 @@ double HeightField::noise(int octave, double u, double v) const {
   double fu = std::floor(u), fv = std::floor(v);
   double tu = u - fu, tv = v - fv;
   auto iu = static_cast<std::int64_t>(fu), iv = static_cast<std::int64_t>(fv);
+  iu %= period;  // wrapped once; iu + 1 wraps by comparison
+  if (iu < 0) iu += period;
+  const std::int64_t iu1 = iu + 1 == period ? 0 : iu + 1;
   auto grad = [&](std::int64_t i, std::int64_t j, double dx, double dy) {
-    i %= period;
-    if (i < 0) i += period;
     std::uint32_t h = hash3(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
                             static_cast<std::uint32_t>(octave) * 131u + detail_.seed);
     // 16 unit gradients, no trigonometry per call.
@@ -361,8 +367,8 @@ double HeightField::noise(int octave, double u, double v) const {
     const double* gv = g[h >> 28];
     return gv[0] * dx + gv[1] * dy;
   };
-  double n00 = grad(iu, iv, tu, tv), n10 = grad(iu + 1, iv, tu - 1, tv);
-  double n01 = grad(iu, iv + 1, tu, tv - 1), n11 = grad(iu + 1, iv + 1, tu - 1, tv - 1);
+  double n00 = grad(iu, iv, tu, tv), n10 = grad(iu1, iv, tu - 1, tv);
+  double n01 = grad(iu, iv + 1, tu, tv - 1), n11 = grad(iu1, iv + 1, tu - 1, tv - 1);
   double su = fade(tu), sv = fade(tv);
   double a = n00 + su * (n10 - n00), b = n01 + su * (n11 - n01);
   return 1.41 * (a + sv * (b - a));
@@ -375,10 +381,9 @@ double HeightField::detail_scale(double lat_deg) {
 double HeightField::detail_m(double u0, double v0, int from, int to) const {
   if (to < std::max(from, first_octave_)) return 0.0;
   double h = 0;
-  for (int o = std::max(from, first_octave_); o <= to; ++o) {
-    double s = std::ldexp(1.0, o);
-    h += octave_amplitude_m(o) * noise(o, u0 * s, v0 * s);
-  }
+  const int o0 = std::max(from, first_octave_);
+  double s = std::ldexp(1.0, o0);
+  for (int o = o0; o <= to; ++o, s *= 2.0) h += octave_amplitude_m(o) * noise(o, u0 * s, v0 * s);
   return h * detail_scale(90.0 - v0 * (180.0 / lattice_.tiles_y));
 }
 

@@ -33,6 +33,10 @@ enum Dir { kNorth = 0, kEast = 1, kSouth = 2, kWest = 3 };
 constexpr int kDi[4] = {0, 1, 0, -1}, kDj[4] = {-1, 0, 1, 0};
 // Geomorph weight from f (Röttger): 0 where the node just refined, 1 from f <= 1/2.
 inline double morph_of(double f) { return std::clamp(2.0 * (1.0 - f), 0.0, 1.0); }
+// Refinement aims at kMorphMargin * tau: a vertex still morphing holds back part of its
+// own deviation plus part of its parents' (its coarse position is their displayed
+// midpoint), and that hold-back, measured, reaches ~1.3x the nodes' own error bound.
+constexpr double kMorphMargin = 0.7;
 }  // namespace
 
 struct NodeData {
@@ -59,12 +63,18 @@ struct FineVertex {
   std::uint32_t last_frame;
 };
 
+// One quadtree node. The camera-independent part (bounds, d, errors) is computed the first
+// time a node is touched and kept across frames (the map is persistent, bounded in size);
+// the per-frame part is refreshed when its stamp differs from the current frame.
 struct NodeEntry {
-  float f = 0;
-  float own = 0;            // own error (m), for the measured pixel error
-  float radius = 0, l = 0;  // bounding sphere radius and eye distance to it
-  glm::vec3 centre_rel{0.0f};  // bounding-sphere centre minus the eye (any nearby point
-                               // serves as a patch origin: it is stored exactly as used)
+  glm::dvec3 centre{0.0};   // bounding-sphere centre, planet frame
+  float radius = 0, d = 0;  // bounding-sphere radius; edge length (sqrt of the area)
+  float eps = 0;            // propagated error (m): what f is computed from
+  float own = 0;            // own error (m): what the leaf leaves out, for the measured error
+  std::uint32_t stamp = ~0u;  // frame of the per-frame fields below
+  float f = 0, l = 0;       // refinement value and eye distance to the bounding sphere
+  glm::vec3 centre_rel{0.0f};  // centre minus the eye (any nearby point serves as a patch
+                               // origin: it is stored exactly as used)
   std::uint8_t split = 0, culled = 0, visited = 0;
 };
 
@@ -91,6 +101,23 @@ inline glm::dvec3 radial_on_plane(const glm::dvec3& p, const glm::dvec3& a, cons
   double den = glm::dot(p, n);
   if (std::abs(den) < 1e-12 * glm::length(p) * glm::length(n)) return (a + b + c) / 3.0;
   return p * (glm::dot(a, n) / den);
+}
+
+// Largest deviation of the vertices a node introduces (its centre and edge midpoints)
+// from the surface drawn without them. p(i, j) is the displayed position of the node's
+// 3 x 3 lattice points, i east and j south in 0..2. A node touching a pole morphs its
+// centre onto the parent's triangle (radially), so that is its centre's coarse position.
+template <class Pos>
+double own_deviation(const Pos& p, bool north_pole, bool south_pole) {
+  auto dev = [&](int i, int j, int i1, int j1, int i2, int j2) {
+    return glm::length(p(i, j) - 0.5 * (p(i1, j1) + p(i2, j2)));
+  };
+  double e = std::max(dev(1, 1, 0, 0, 2, 2), dev(1, 1, 2, 0, 0, 2));
+  if (north_pole || south_pole) {
+    int jr = north_pole ? 2 : 0, jp = north_pole ? 0 : 2;
+    e = std::max(e, glm::length(p(1, 1) - radial_on_plane(p(1, 1), p(0, jr), p(2, jr), p(0, jp))));
+  }
+  return std::max({e, dev(1, 0, 0, 0, 2, 0), dev(1, 2, 0, 2, 2, 2), dev(0, 1, 0, 0, 0, 2), dev(2, 1, 2, 0, 2, 2)});
 }
 
 // Node keys: the four children of a node hash to four consecutive slots (the low bit of
@@ -217,9 +244,6 @@ struct TerrainLod::Impl {
         p[static_cast<std::size_t>(j) * n + i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
       }
     auto P = [&](int i, int j) -> const glm::dvec3& { return p[static_cast<std::size_t>(j) * n + i]; };
-    auto dev = [&](int i, int j, int i1, int j1, int i2, int j2) {
-      return glm::length(P(i, j) - 0.5 * (P(i1, j1) + P(i2, j2)));
-    };
     t.nodes.assign(Tile::offset(a), NodeData{});
     std::vector<float> own5(Tile::offset(a));
     const double fac = lod_factor();
@@ -228,15 +252,10 @@ struct TerrainLod::Impl {
       int cells = 1 << k, s = 1 << (a - k), hs = s / 2;
       for (int iy = 0; iy < cells; ++iy)
         for (int ix = 0; ix < cells; ++ix) {
-          int i0 = ix * s, j0 = iy * s, ci = i0 + hs, cj = j0 + hs;
-          double e = std::max(dev(ci, cj, i0, j0, i0 + s, j0 + s), dev(ci, cj, i0 + s, j0, i0, j0 + s));
+          int i0 = ix * s, j0 = iy * s;
           const bool npole = t.ty == 0 && j0 == 0, spole = t.ty == self.layout_.tiles_y - 1 && j0 + s == n - 1;
-          if (npole || spole) {  // pole nodes morph their centre onto the parent's triangle
-            int jr = npole ? j0 + s : j0, jp = npole ? j0 : j0 + s;
-            e = std::max(e, glm::length(P(ci, cj) - radial_on_plane(P(ci, cj), P(i0, jr), P(i0 + s, jr), P(i0, jp))));
-          }
-          e = std::max({e, dev(ci, j0, i0, j0, i0 + s, j0), dev(ci, j0 + s, i0, j0 + s, i0 + s, j0 + s),
-                        dev(i0, cj, i0, j0, i0, j0 + s), dev(i0 + s, cj, i0 + s, j0, i0 + s, j0 + s)});
+          double e = own_deviation([&](int i, int j) -> const glm::dvec3& { return P(i0 + i * hs, j0 + j * hs); },
+                                   npole, spole);
           std::size_t idx = Tile::offset(k) + static_cast<std::size_t>(iy) * cells + ix;
           own5[idx] = static_cast<float>(e);
           NodeData& nd = t.nodes[idx];
@@ -310,7 +329,14 @@ struct TerrainLod::Impl {
   NodeData node_data(int tile, int k, std::int64_t ix, std::int64_t iy) {
     Tile& t = tiles[tile];
     build_tile(t);
-    if (k < t.a) return t.nodes[Tile::offset(k) + static_cast<std::size_t>(iy) * (std::size_t(1) << k) + ix];
+    if (k < t.a - 1) return t.nodes[Tile::offset(k) + static_cast<std::size_t>(iy) * (std::size_t(1) << k) + ix];
+    if (k == t.a - 1) {  // a data leaf: its children's vertices lie below the grid
+      NodeData nd = t.nodes[Tile::offset(k) + static_cast<std::size_t>(iy) * (std::size_t(1) << k) + ix];
+      float own = measured_own(tile, k, ix, iy);
+      nd.own = std::max(nd.own, own);
+      nd.eps = std::max(nd.eps, own);
+      return nd;
+    }
     int sh = k - t.a + 1;
     std::int64_t ax = ix >> sh, ay = iy >> sh;
     std::size_t li = static_cast<std::size_t>(ay) * (std::size_t(1) << (t.a - 1)) + ax;
@@ -327,7 +353,7 @@ struct TerrainLod::Impl {
       std::int64_t s = std::int64_t(1) << (L - k);
       std::int64_t gi = (static_cast<std::int64_t>(t.tx) << L) + ix * s + s / 2;
       std::int64_t gj = (static_cast<std::int64_t>(t.ty) << L) + iy * s + s / 2;
-      double hc = centre_height(vertex_key(gi, gj), gi, gj);
+      double hc = raw_height(gi, gj);
       double dem_slope = 2.0 * (nd.hmax - nd.hmin) / hf.node_size_m(t.a - 1);
       double detail_slope = 2.5 * hf.detail_roughness() * t.leaf_rug[li] * (k - t.a + 1);
       double half = 0.75 * hf.node_size_m(k) * (dem_slope + detail_slope) + bound[std::min(k + 1, 33)];
@@ -337,9 +363,44 @@ struct TerrainLod::Impl {
     std::int64_t sk = std::int64_t(1) << (self.levels_ - k);
     double ds = node_detail_scale((static_cast<std::int64_t>(t.ty) << self.levels_) + iy * sk, sk);
     float rug = t.leaf_rug[li];
-    out.own = static_cast<float>(vown(t, k, e5, nd.hmax, ds, rug));
+    // Own error measured on the true surface one level down; below that, the estimate.
+    out.own = measured_own(tile, k, ix, iy);
     out.eps = static_cast<float>(std::max<double>(out.own, lod_factor() * vown(t, k + 1, e5, nd.hmax, ds, rug)));
     return out;
+  }
+
+  // What a leaf leaves out, measured: the largest deviation of its own and its children's
+  // centre and edge-midpoint vertices (the 5 x 5 lattice points at a quarter of its size,
+  // true heights) from the surface drawn without them. 0 at the deepest level.
+  float measured_own(int tile, int k, std::int64_t ix, std::int64_t iy) {
+    const int L = self.levels_;
+    if (k + 2 > L) return 0.0f;
+    const Tile& t = tiles[tile];
+    const std::int64_t s = std::int64_t(1) << (L - k), q = s / 4;
+    const std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s;
+    const std::int64_t gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
+    double clat[5], slat[5], clon[5], slon[5];
+    for (int j = 0; j < 5; ++j) {
+      double la = lat_of(gj0 + j * q), lo = lon_of(gi0 + j * q);
+      clat[j] = std::cos(la), slat[j] = std::sin(la);
+      clon[j] = std::cos(lo), slon[j] = std::sin(lo);
+    }
+    glm::dvec3 p[5][5];
+    const HeightField& hf = *self.height_;
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) {
+        double r = R + hf.display_m(raw_height(gi0 + i * q, gj0 + j * q));
+        p[j][i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
+      }
+    const std::int64_t cells = std::int64_t(1) << k;
+    const bool npole = t.ty == 0 && iy == 0, spole = t.ty == self.layout_.tiles_y - 1 && iy == cells - 1;
+    double e = own_deviation([&](int i, int j) -> const glm::dvec3& { return p[2 * j][2 * i]; }, npole, spole);
+    for (int c = 0; c < 4; ++c) {
+      int ci = 2 * (c & 1), cj = 2 * (c >> 1);
+      e = std::max(e, own_deviation([&](int i, int j) -> const glm::dvec3& { return p[cj + j][ci + i]; },
+                                    npole && cj == 0, spole && cj == 2));
+    }
+    return static_cast<float>(e);
   }
 
   NodeGeom geom(int tile, int k, std::int64_t ix, std::int64_t iy, const NodeData& nd) const {
@@ -371,11 +432,10 @@ struct TerrainLod::Impl {
     return g.l / std::max(Cc * nd.eps, C * g.d);
   }
 
-  bool frustum_culled(const NodeGeom& g) const {
+  bool frustum_culled(const glm::dvec3& rel, double radius) const {
     if (!self.lod_.frustum_culling) return false;
-    glm::dvec3 rel = g.centre - eye;
     for (const auto& pl : planes)
-      if (glm::dot(pl, rel) < -g.radius) return true;
+      if (glm::dot(pl, rel) < -radius) return true;
     return false;
   }
 
@@ -406,12 +466,22 @@ struct TerrainLod::Impl {
     if (inserted) {
       NodeData nd = node_data(tile, k, ix, iy);
       NodeGeom g = geom(tile, k, ix, iy, nd);
-      e->f = static_cast<float>(f_of(nd, g));
-      e->culled = frustum_culled(g);
-      e->own = nd.own;
+      e->centre = g.centre;
       e->radius = static_cast<float>(g.radius);
-      e->l = static_cast<float>(g.l);
-      e->centre_rel = glm::vec3(g.centre - eye);
+      e->d = static_cast<float>(g.d);
+      e->eps = nd.eps;
+      e->own = nd.own;
+    }
+    if (e->stamp != frame) {  // first use this frame: the camera-dependent part
+      glm::dvec3 rel = e->centre - eye;
+      double l = std::max(glm::length(rel) - static_cast<double>(e->radius), 1e-3);
+      e->stamp = frame;
+      e->l = static_cast<float>(l);
+      e->f = static_cast<float>(l / std::max(Cc * e->eps, C * static_cast<double>(e->d)));
+      e->culled = frustum_culled(rel, e->radius);
+      e->centre_rel = glm::vec3(rel);
+      e->split = 0;
+      e->visited = 0;
     }
     return *e;
   }
@@ -427,6 +497,7 @@ struct TerrainLod::Impl {
     }
     if (e.f >= 1.0f || k + 1 >= self.levels_) return;
     e.split = 1;
+    ++self.stats_.nodes_refined;
     worklist.push_back(node_key(tile, k, ix, iy));
     for (int c = 0; c < 4; ++c) select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
   }
@@ -436,9 +507,16 @@ struct TerrainLod::Impl {
     if (e.split) return;
     e.split = 1;
     ++self.stats_.nodes_forced;
+    ++self.stats_.nodes_refined;
+    const bool culled = e.culled;
     if (k > 0) force_split(tile, k - 1, ix >> 1, iy >> 1);
-    for (int c = 0; c < 4; ++c) entry(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
     worklist.push_back(node_key(tile, k, ix, iy));
+    // The new children are selected like any node: one whose own f asks for more detail
+    // refines further (else it would be drawn coarser than tau allows).
+    for (int c = 0; c < 4; ++c) {
+      NodeEntry& ch = entry(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
+      if (!culled && !ch.visited) select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
+    }
   }
 
   void balance() {
@@ -459,27 +537,24 @@ struct TerrainLod::Impl {
   }
 
   // --- vertices ---------------------------------------------------------------------
-  float fine_height(std::int64_t gi, std::int64_t gj) {
+  // Raw height of a lattice point: the tile's grid where it lies on it, else a
+  // height-only cache shared by the selection (node bounds, measured errors) and the
+  // normals of drawn vertices.
+  double raw_height(std::int64_t gi, std::int64_t gj) {
     const int L = self.levels_;
     gj = std::clamp<std::int64_t>(gj, 0, ny);
     gi %= nx;
     if (gi < 0) gi += nx;
     int tx = static_cast<int>(gi >> L), ty = static_cast<int>(std::min<std::int64_t>(gj >> L, self.layout_.tiles_y - 1));
-    Tile& t = tiles[tile_index(tx, ty)];
+    const Tile& t = tiles[tile_index(tx, ty)];
     std::int64_t li = gi - (static_cast<std::int64_t>(tx) << L), lj = gj - (static_cast<std::int64_t>(ty) << L);
     std::int64_t mask = (std::int64_t(1) << (L - t.a)) - 1;
     if (t.built && !(li & mask) && !(lj & mask)) {
       int n = (1 << t.a) + 1;
       return t.h[static_cast<std::size_t>(lj >> (L - t.a)) * n + static_cast<std::size_t>(li >> (L - t.a))];
     }
-    return static_cast<float>(self.height_->height_at_lattice(gi, gj, L));
-  }
-
-  // Displayed height of a lattice point, from the vertex cache or a height-only cache
-  // (selection needs only this; normals and albedo wait until the vertex is drawn).
-  double centre_height(std::uint64_t key, std::int64_t gi, std::int64_t gj) {
-    auto [h, inserted] = heights.insert(key);
-    if (inserted) *h = static_cast<float>(self.height_->display_m(fine_height(gi, gj)));
+    auto [h, inserted] = heights.insert(vertex_key(gi, gj));
+    if (inserted) *h = static_cast<float>(self.height_->height_at_lattice(gi, gj, L));
     return *h;
   }
 
@@ -493,7 +568,7 @@ struct TerrainLod::Impl {
     const HeightField& hf = *self.height_;
     const int L = self.levels_;
     if (gj <= 0 || gj >= ny) gi = 0;
-    float h = fine_height(gi, gj);
+    float h = static_cast<float>(raw_height(gi, gj));
     double hd = hf.display_m(h);
     double lat = lat_of(gj), lon = lon_of(gi);
     double cl = std::cos(lat), sl = std::sin(lat), co = std::cos(lon), so = std::sin(lon);
@@ -504,11 +579,11 @@ struct TerrainLod::Impl {
     int e = std::min(tz, L - a_max);
     std::int64_t dlt = std::int64_t(1) << e;
     double r = R + hd;
-    double gn = (hf.display_m(fine_height(gi, gj - dlt)) - hf.display_m(fine_height(gi, gj + dlt))) /
+    double gn = (hf.display_m(raw_height(gi, gj - dlt)) - hf.display_m(raw_height(gi, gj + dlt))) /
                 (2.0 * dlt * step_lat_rad * r);
     double ge = 0;
     if (cl > 1e-9)
-      ge = (hf.display_m(fine_height(gi + dlt, gj)) - hf.display_m(fine_height(gi - dlt, gj))) /
+      ge = (hf.display_m(raw_height(gi + dlt, gj)) - hf.display_m(raw_height(gi - dlt, gj))) /
            (2.0 * dlt * step_lon_rad * r * cl);
     glm::dvec3 east(-so, co, 0.0), north(-sl * co, -sl * so, cl);
     glm::dvec3 n = glm::normalize(up - ge * east - gn * north);
@@ -635,15 +710,9 @@ struct TerrainLod::Impl {
       std::int64_t nix, niy;
       bool nb = neighbour(tile, k, ix, iy, d, nt, nix, niy);
       if (!nb) continue;  // pole edge: collapsed
-      bool nsplit = false;
-      double fq = 1e30;
-      if (tile_vis[nt]) {
-        const NodeEntry* q = nodes.find(node_key(nt, k, nix, niy));
-        if (q) nsplit = q->split, fq = q->f;
-        else fq = entry(nt, k, nix, niy).f;
-      } else {
-        fq = entry(nt, k, nix, niy).f;
-      }
+      const NodeEntry& q = entry(nt, k, nix, niy);
+      const bool nsplit = q.split;
+      const double fq = q.f;
       if (!en.split && !nsplit) continue;
       const VertexRef& A = *corner[ea[d]];
       const VertexRef& B = *corner[eb[d]];
@@ -692,6 +761,9 @@ struct TerrainLod::Impl {
         if (has[d]) dev = std::max(dev, static_cast<double>(M[d].fine_dev));
       double err = P * std::max<double>(nd.own, dev) / g.l;
       self.stats_.max_pixel_error = std::max(self.stats_.max_pixel_error, err);
+      if (err > 1.0 * tau && std::getenv("LOD_DEBUG"))
+        std::fprintf(stderr, "err %.3f own %.3f cdev %.3f mdev %.3f l %.1f f %.3f k %d a %d\n", err, P * nd.own / g.l,
+                     P * C.fine_dev / g.l, P * dev / g.l, g.l, en.f, k, t.a);
     }
     if (opened) end_patch();
   }
@@ -716,7 +788,7 @@ struct TerrainLod::Impl {
         glm::dvec3 u = dir(gj <= 0 || gj >= ny ? 0 : gi, gj);
         v.pos = u * R;
         v.normal = glm::vec3(u);
-        float h = fine_height(gi, gj);
+        float h = static_cast<float>(raw_height(gi, gj));
         v.elevation = h;
         v.albedo = self.albedo_->sample(lat_of(gj) * 180 / kPi, lon_of(gi) * 180 / kPi, h, 0.0);
         keys[static_cast<std::size_t>(j) * n + i] = v.key;
@@ -793,7 +865,9 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   ++m.frame;
   if (m.cache.size() > (std::size_t(1) << 20)) m.cache.clear();  // bounded memory (~70 MB)
   if (m.heights.size() > (std::size_t(1) << 20)) m.heights.clear();
-  m.nodes.clear();
+  // Nodes persist across frames (their bounds and errors do not depend on the camera);
+  // the map is bounded like the caches (~90 MB).
+  if (m.nodes.size() > (std::size_t(1) << 20)) m.nodes.clear();
   m.leaves.clear();
   m.patch_index.clear();
   m.worklist.clear();
@@ -812,7 +886,7 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   m.P = cam.viewport_height_px / (2.0 * ty);
   m.tau = lod_.pixel_error;
   m.C = lod_.min_resolution;
-  m.Cc = m.P / m.tau;  // C * c = P / tau
+  m.Cc = m.P / (m.tau * kMorphMargin);  // C * c = P / (tau * margin)
   double aspect = static_cast<double>(cam.viewport_width_px) / cam.viewport_height_px;
   double ax = std::atan(ty * aspect), ay = std::atan(ty);
   glm::dvec3 right = cam.orientation * glm::dvec3(1, 0, 0), up = cam.orientation * glm::dvec3(0, 1, 0);
@@ -878,7 +952,6 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
     for (std::size_t i = 0; i < nt; ++i)
       if (m.tile_vis[i]) m.select(static_cast<int>(i), 0, 0, 0);
     m.balance();
-    m.nodes.each([&](std::uint64_t, const NodeEntry& e) { stats_.nodes_refined += e.split; });
     stats_.select_ms = ms_since(t0);
     stats_.select_cpu_ms = cpu_ms() - c0;
     auto t1 = Clock::now();
@@ -926,7 +999,7 @@ int TerrainLod::leaf_level_at(double lat_deg, double lon_deg) const {
     std::uint64_t key = Impl::node_key(tile, k, ix, iy);
     if (m.leaves.find(key)) return k;
     const NodeEntry* e = m.nodes.find(key);
-    if (!e || !e->split) return -1;
+    if (!e || e->stamp != m.frame || !e->split) return -1;
   }
   return -1;
 }

@@ -133,6 +133,8 @@ class HeightField {
   Lattice lattice_;
   std::string source_;
   int first_octave_ = 0;
+  static constexpr int kAmplitudeTable = 48;
+  double amplitude_[kAmplitudeTable] = {};  // roughness * node_size_m(o), no ldexp per sample
   float min_m_ = 0, max_m_ = 0;
 };
 
