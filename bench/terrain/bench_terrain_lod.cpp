@@ -85,12 +85,15 @@ int main(int argc, char** argv) {
               "%d frames per segment (%.1f s at 60 fps). first = the segment's first frame; the other\n"
               "columns are over the remaining frames.\n", frames, seconds);
   std::printf("| segment | frames | first frame LOD+cull CPU ms | LOD+cull CPU ms mean / max | LOD+cull wall ms mean | "
-              "mesh CPU ms mean | LOD+cull+mesh CPU ms | triangles mean / max | patches | max error px |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Segment& seg : path) {
+              "of which node creation wall ms mean | LOD+cull without creation wall ms mean / max | mesh CPU ms mean | LOD+cull+mesh CPU ms | triangles mean / max | patches | max error px |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  const char* only = std::getenv("BENCH_SEGMENT");  // 0..3: run that segment alone (profiling)
+  for (std::size_t si = 0; si < path.size(); ++si) {
+    if (only && std::atoi(only) != static_cast<int>(si)) continue;
+    const Segment& seg = path[si];
     const Key& a = seg.from;
     const Key& b = seg.to;
-    double sel = 0, sel_max = 0, first = 0, wall = 0, msh = 0, tri = 0, tri_max = 0, err = 0, patches = 0;
+    double sel = 0, sel_max = 0, first = 0, wall = 0, create = 0, steady_max = 0, msh = 0, tri = 0, tri_max = 0, err = 0, patches = 0;
     for (int f = 0; f < frames; ++f) {
       double t = static_cast<double>(f) / (frames - 1);
       double lat = a.lat + t * (b.lat - a.lat), lon = a.lon + t * (b.lon - a.lon);
@@ -111,20 +114,22 @@ int main(int argc, char** argv) {
       sel += st.select_cpu_ms;
       sel_max = std::max(sel_max, st.select_cpu_ms);
       wall += st.select_ms;
+      create += st.create_ms;
+      steady_max = std::max(steady_max, st.select_ms - st.create_ms);
       msh += st.mesh_cpu_ms;
       tri += static_cast<double>(st.triangles);
       tri_max = std::max(tri_max, static_cast<double>(st.triangles));
       patches += static_cast<double>(st.patches);
       if (std::getenv("BENCH_VERBOSE"))
         std::printf("  frame %d: visited %lld refined %lld forced %lld leaves %lld culled %lld tiles %lld/%lld "
-                    "new verts %lld sel %.3f mesh %.3f\n", f, (long long)st.nodes_visited, (long long)st.nodes_refined,
+                    "new verts %lld new nodes %lld new heights %lld sel %.3f mesh %.3f\n", f, (long long)st.nodes_visited, (long long)st.nodes_refined,
                     (long long)st.nodes_forced, (long long)st.leaves, (long long)st.nodes_frustum_culled,
                     (long long)st.tiles_visible, (long long)st.tiles_culled, (long long)st.vertices_computed,
-                    st.select_cpu_ms, st.mesh_cpu_ms);
+                    (long long)st.nodes_created, (long long)st.heights_computed, st.select_cpu_ms, st.mesh_cpu_ms);
     }
     const double n = frames - 1;
-    std::printf("| %s | %d | %.3f | %.3f / %.3f | %.3f | %.3f | %.3f | %.0f / %.0f | %.0f | %.3f |\n", a.name, frames,
-                first, sel / n, sel_max, wall / n, msh / n, (sel + msh) / n, tri / n, tri_max, patches / n, err);
+    std::printf("| %s | %d | %.3f | %.3f / %.3f | %.3f | %.3f | %.3f / %.3f | %.3f | %.3f | %.0f / %.0f | %.0f | %.3f |\n",
+                a.name, frames, first, sel / n, sel_max, wall / n, create / n, (wall - create) / n, steady_max, msh / n, (sel + msh) / n, tri / n, tri_max, patches / n, err);
   }
   return 0;
 }

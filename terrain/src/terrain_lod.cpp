@@ -36,7 +36,7 @@ inline double morph_of(double f) { return std::clamp(2.0 * (1.0 - f), 0.0, 1.0);
 // Refinement aims at kMorphMargin * tau: a vertex still morphing holds back part of its
 // own deviation plus part of its parents' (its coarse position is their displayed
 // midpoint), and that hold-back, measured, reaches ~1.3x the nodes' own error bound.
-constexpr double kMorphMargin = 0.7;
+constexpr double kMorphMargin = 0.65;
 }  // namespace
 
 struct NodeData {
@@ -51,6 +51,7 @@ struct Tile {
   std::vector<float> leaf_own5;     // own 5-point deviation of the level a-1 nodes
   std::vector<float> leaf_rug;      // bound of HeightField::ruggedness under each of them
   glm::dvec3 centre_dir{0.0};
+  glm::dvec3 origin{0.0};           // centre_dir * R: node centres are stored relative to it
   double cap_angle = 0;             // angle from centre_dir to the farthest corner
   static std::size_t offset(int k) { return ((std::size_t(1) << (2 * k)) - 1) / 3; }
 };
@@ -63,19 +64,47 @@ struct FineVertex {
   std::uint32_t last_frame;
 };
 
-// One quadtree node. The camera-independent part (bounds, d, errors) is computed the first
-// time a node is touched and kept across frames (the map is persistent, bounded in size);
-// the per-frame part is refreshed when its stamp differs from the current frame.
+// One quadtree node, in a pointer-linked tree kept across frames (bounded in size): the
+// camera-independent part (bounds, d, errors) is computed once, when the node's parent
+// first gets children; the per-frame part is refreshed when its stamp differs from the
+// current frame. Traversal follows child indices, so no hashing per node.
 struct NodeEntry {
-  glm::dvec3 centre{0.0};   // bounding-sphere centre, planet frame
+  std::uint32_t children = 0;  // index of the first of four children (NW, NE, SW, SE); 0: none
+  glm::vec3 centre{0.0f};   // bounding-sphere centre minus the tile's origin (float: 48 bytes
+                            // a node keep the tree's working set in cache; the radius
+                            // covers the rounding)
   float radius = 0, d = 0;  // bounding-sphere radius; edge length (sqrt of the area)
   float eps = 0;            // propagated error (m): what f is computed from
   float own = 0;            // own error (m): what the leaf leaves out, for the measured error
   std::uint32_t stamp = ~0u;  // frame of the per-frame fields below
   float f = 0, l = 0;       // refinement value and eye distance to the bounding sphere
-  glm::vec3 centre_rel{0.0f};  // centre minus the eye (any nearby point serves as a patch
-                               // origin: it is stored exactly as used)
-  std::uint8_t split = 0, culled = 0, visited = 0;
+  std::uint8_t split = 0, culled = 0, visited = 0, leaf = 0;  // leaf: emitted as one this frame
+};
+static_assert(sizeof(NodeEntry) == 48);
+
+// Stable storage for nodes: chunks never move, so references survive allocations.
+class NodePool {
+ public:
+  static constexpr std::uint32_t kChunk = 4096;  // entries, a multiple of 4
+  NodePool() { clear(); }
+  void clear() {
+    chunks_.clear();
+    size_ = 4;  // block 0 is "none"
+    chunks_.push_back(std::make_unique<NodeEntry[]>(kChunk));
+  }
+  std::size_t size() const { return size_; }
+  std::uint32_t allocate_block() {  // four consecutive entries
+    if (size_ + 4 > chunks_.size() * kChunk) chunks_.push_back(std::make_unique<NodeEntry[]>(kChunk));
+    auto i = static_cast<std::uint32_t>(size_);
+    size_ += 4;
+    return i;
+  }
+  NodeEntry& operator[](std::uint32_t i) { return chunks_[i / kChunk][i % kChunk]; }
+  const NodeEntry& operator[](std::uint32_t i) const { return chunks_[i / kChunk][i % kChunk]; }
+
+ private:
+  std::vector<std::unique_ptr<NodeEntry[]>> chunks_;
+  std::size_t size_ = 0;
 };
 
 struct VertexRef {
@@ -120,27 +149,20 @@ double own_deviation(const Pos& p, bool north_pole, bool south_pole) {
   return std::max({e, dev(1, 0, 0, 0, 2, 0), dev(1, 2, 0, 2, 2, 2), dev(0, 1, 0, 0, 0, 2), dev(2, 1, 2, 0, 2, 2)});
 }
 
-// Node keys: the four children of a node hash to four consecutive slots (the low bit of
-// ix and iy stay out of the mix), so a split's inserts and lookups share cache lines.
-struct SiblingHash {
-  std::uint64_t operator()(std::uint64_t k) const {
-    std::uint64_t sib = (k & 1) | ((k >> 20) & 2);
-    return (detail::MixHash{}(k & ~((std::uint64_t(1) << 21) | 1)) << 2) | sib;
-  }
-};
-
 struct TerrainLod::Impl {
   TerrainLod& self;
   std::vector<Tile> tiles;
   int a_max = 0;
   std::int64_t nx = 0, ny = 0;
   double R = 0, step_lat_rad = 0, step_lon_rad = 0;
-  detail::FlatMap<NodeEntry, SiblingHash> nodes{1 << 14};
+  NodePool pool;
+  std::vector<std::uint32_t> roots;  // per tile, 0 until first used
+  std::vector<glm::dvec3> tile_eye;  // per tile, its origin minus the eye (this frame)
+  std::uint32_t path[32] = {};       // emit(): the current node's ancestors, by level
   detail::FlatMap<FineVertex> cache{1 << 16};
   detail::FlatMap<float> heights{1 << 14};  // node-centre heights for the selection
   detail::FlatMap<std::uint64_t> patch_index{1 << 12};  // key -> (patch << 32) | index
-  detail::FlatMap<std::uint8_t, SiblingHash> leaves{1 << 12};
-  std::vector<std::uint64_t> worklist;
+  std::vector<std::uint64_t> worklist;  // split nodes (keys), for the balance pass
   std::uint32_t frame = 0;
   // Per-update camera state.
   glm::dvec3 eye{0.0};
@@ -181,6 +203,8 @@ struct TerrainLod::Impl {
     step_lat_rad = kPi / ny;
     step_lon_rad = 2 * kPi / nx;
     tiles.resize(static_cast<std::size_t>(lay.tiles_x) * lay.tiles_y);
+    roots.assign(tiles.size(), 0u);
+    tile_eye.assign(tiles.size(), glm::dvec3(0.0));
     for (int k = 0; k < 34; ++k) {
       amp[k] = self.height_->octave_amplitude_m(k);
       bound[k] = self.height_->detail_bound_m(k);
@@ -201,6 +225,7 @@ struct TerrainLod::Impl {
         std::int64_t gi0 = static_cast<std::int64_t>(tx) << L, gj0 = static_cast<std::int64_t>(ty) << L;
         std::int64_t s = std::int64_t(1) << L;
         t.centre_dir = dir(gi0 + s / 2, gj0 + s / 2);
+        t.origin = t.centre_dir * R;
         double cap = 0;
         for (int c = 0; c < 4; ++c) {
           glm::dvec3 cd = dir(gi0 + (c & 1) * s, gj0 + (c >> 1) * s);
@@ -461,34 +486,73 @@ struct TerrainLod::Impl {
     return true;
   }
 
-  NodeEntry& entry(int tile, int k, std::int64_t ix, std::int64_t iy) {
-    auto [e, inserted] = nodes.insert(node_key(tile, k, ix, iy));
-    if (inserted) {
-      NodeData nd = node_data(tile, k, ix, iy);
-      NodeGeom g = geom(tile, k, ix, iy, nd);
-      e->centre = g.centre;
-      e->radius = static_cast<float>(g.radius);
-      e->d = static_cast<float>(g.d);
-      e->eps = nd.eps;
-      e->own = nd.own;
+  // --- the node tree ----------------------------------------------------------------
+  void reset_nodes() {
+    pool.clear();
+    std::fill(roots.begin(), roots.end(), 0u);
+  }
+  // Fills a node's camera-independent part.
+  void init_node(NodeEntry& e, int tile, int k, std::int64_t ix, std::int64_t iy) {
+    ++self.stats_.nodes_created;
+    NodeData nd = node_data(tile, k, ix, iy);
+    NodeGeom g = geom(tile, k, ix, iy, nd);
+    glm::dvec3 c = g.centre - tiles[tile].origin;
+    e.centre = glm::vec3(c);
+    e.radius = static_cast<float>(g.radius + 1e-6 * glm::length(c));
+    e.d = static_cast<float>(g.d);
+    e.eps = nd.eps;
+    e.own = nd.own;
+  }
+  std::uint32_t root(int tile) {
+    std::uint32_t& r = roots[tile];
+    if (!r) {
+      r = pool.allocate_block();
+      init_node(pool[r], tile, 0, 0, 0);
     }
-    if (e->stamp != frame) {  // first use this frame: the camera-dependent part
-      glm::dvec3 rel = e->centre - eye;
-      double l = std::max(glm::length(rel) - static_cast<double>(e->radius), 1e-3);
-      e->stamp = frame;
-      e->l = static_cast<float>(l);
-      e->f = static_cast<float>(l / std::max(Cc * e->eps, C * static_cast<double>(e->d)));
-      e->culled = frustum_culled(rel, e->radius);
-      e->centre_rel = glm::vec3(rel);
-      e->split = 0;
-      e->visited = 0;
+    return r;
+  }
+  // Index of child c (bit 0: east, bit 1: south) of node i at (tile, k, ix, iy).
+  std::uint32_t child(std::uint32_t i, int tile, int k, std::int64_t ix, std::int64_t iy, int c) {
+    if (!pool[i].children) {
+      auto t0 = Clock::now();
+      std::uint32_t b = pool.allocate_block();
+      for (int q = 0; q < 4; ++q) init_node(pool[b + q], tile, k + 1, 2 * ix + (q & 1), 2 * iy + (q >> 1));
+      pool[i].children = b;
+      self.stats_.create_ms += ms_since(t0);
     }
-    return *e;
+    return pool[i].children + static_cast<std::uint32_t>(c);
+  }
+  // Index of node (tile, k, ix, iy), from the given ancestor (at level k0, index i0)
+  // or the tile's root; creates the nodes on the way.
+  std::uint32_t find(int tile, int k, std::int64_t ix, std::int64_t iy, int k0 = 0, std::uint32_t i0 = 0) {
+    std::uint32_t i = i0 ? i0 : root(tile);
+    for (int j = k0; j < k; ++j) {
+      int sh = k - j - 1;
+      int c = static_cast<int>(((iy >> sh) & 1) << 1 | ((ix >> sh) & 1));
+      i = child(i, tile, j, ix >> (sh + 1), iy >> (sh + 1), c);
+    }
+    return i;
+  }
+  // A node ready for this frame: its camera-dependent part refreshed on first use.
+  NodeEntry& use(std::uint32_t i, int tile) {
+    NodeEntry& e = pool[i];
+    if (e.stamp != frame) {
+      glm::dvec3 rel = tile_eye[tile] + glm::dvec3(e.centre);
+      double l = std::max(glm::length(rel) - static_cast<double>(e.radius), 1e-3);
+      e.stamp = frame;
+      e.l = static_cast<float>(l);
+      e.f = static_cast<float>(l / std::max(Cc * e.eps, C * static_cast<double>(e.d)));
+      e.culled = frustum_culled(rel, e.radius);
+      e.split = 0;
+      e.visited = 0;
+      e.leaf = 0;
+    }
+    return e;
   }
 
   // --- selection --------------------------------------------------------------------
-  void select(int tile, int k, std::int64_t ix, std::int64_t iy) {
-    NodeEntry& e = entry(tile, k, ix, iy);
+  void select(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i) {
+    NodeEntry& e = use(i, tile);
     e.visited = 1;
     ++self.stats_.nodes_visited;
     if (e.culled) {
@@ -499,11 +563,15 @@ struct TerrainLod::Impl {
     e.split = 1;
     ++self.stats_.nodes_refined;
     worklist.push_back(node_key(tile, k, ix, iy));
-    for (int c = 0; c < 4; ++c) select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
+    for (int c = 0; c < 4; ++c) {
+      std::uint32_t ci = child(i, tile, k, ix, iy, c);
+      select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1), ci);
+    }
   }
 
   void force_split(int tile, int k, std::int64_t ix, std::int64_t iy) {
-    NodeEntry& e = entry(tile, k, ix, iy);
+    std::uint32_t i = find(tile, k, ix, iy);
+    NodeEntry& e = use(i, tile);
     if (e.split) return;
     e.split = 1;
     ++self.stats_.nodes_forced;
@@ -514,19 +582,21 @@ struct TerrainLod::Impl {
     // The new children are selected like any node: one whose own f asks for more detail
     // refines further (else it would be drawn coarser than tau allows).
     for (int c = 0; c < 4; ++c) {
-      NodeEntry& ch = entry(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
-      if (!culled && !ch.visited) select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1));
+      std::uint32_t ci = child(i, tile, k, ix, iy, c);
+      if (!culled && !use(ci, tile).visited) select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1), ci);
     }
   }
 
   void balance() {
-    // Every split node's same-level neighbours must exist (their parents split).
+    // Every split node's same-level neighbours must exist (their parents split). Two of
+    // them are its siblings, whose parent is split already: only the other two are checked.
     for (std::size_t w = 0; w < worklist.size(); ++w) {
       std::uint64_t key = worklist[w];
       int tile = static_cast<int>(key >> 47), k = static_cast<int>((key >> 42) & 31);
       std::int64_t iy = static_cast<std::int64_t>((key >> 21) & 0x1FFFFF), ix = static_cast<std::int64_t>(key & 0x1FFFFF);
       if (k == 0) continue;
-      for (int d = 0; d < 4; ++d) {
+      const int dirs[2] = {(ix & 1) ? kEast : kWest, (iy & 1) ? kSouth : kNorth};
+      for (int d : dirs) {
         int nt;
         std::int64_t nix, niy;
         if (!neighbour(tile, k, ix, iy, d, nt, nix, niy)) continue;
@@ -534,6 +604,15 @@ struct TerrainLod::Impl {
         force_split(nt, k - 1, nix >> 1, niy >> 1);
       }
     }
+  }
+
+  // Same-level neighbour of the node emit() is at (its ancestors in path[]), by index.
+  std::uint32_t neighbour_index(int tile, int k, std::int64_t ix, std::int64_t iy, int nt, std::int64_t nix,
+                                std::int64_t niy) {
+    if (nt != tile) return find(nt, k, nix, niy);
+    std::uint64_t diff = static_cast<std::uint64_t>((ix ^ nix) | (iy ^ niy));
+    int kc = k - static_cast<int>(std::bit_width(diff));  // the lowest common ancestor's level
+    return find(tile, k, nix, niy, kc, path[kc]);
   }
 
   // --- vertices ---------------------------------------------------------------------
@@ -554,7 +633,10 @@ struct TerrainLod::Impl {
       return t.h[static_cast<std::size_t>(lj >> (L - t.a)) * n + static_cast<std::size_t>(li >> (L - t.a))];
     }
     auto [h, inserted] = heights.insert(vertex_key(gi, gj));
-    if (inserted) *h = static_cast<float>(self.height_->height_at_lattice(gi, gj, L));
+    if (inserted) {
+      *h = static_cast<float>(self.height_->height_at_lattice(gi, gj, L));
+      ++self.stats_.heights_computed;
+    }
     return *h;
   }
 
@@ -668,9 +750,11 @@ struct TerrainLod::Impl {
   }
 
   // corners: 0 NW, 1 NE, 2 SE, 3 SW.
-  void emit(int tile, int k, std::int64_t ix, std::int64_t iy, const VertexRef* const corner[4], double f_parent) {
-    NodeEntry en = entry(tile, k, ix, iy);
+  void emit(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i, const VertexRef* const corner[4],
+            double f_parent) {
+    const NodeEntry en = use(i, tile);
     if (en.culled) return;
+    path[k] = i;
     const int L = self.levels_;
     const Tile& t = tiles[tile];
     std::int64_t s = std::int64_t(1) << (L - k), hs = s / 2;
@@ -678,7 +762,7 @@ struct TerrainLod::Impl {
     NodeData nd;
     nd.own = en.own;
     NodeGeom g;
-    g.centre = eye + glm::dvec3(en.centre_rel);
+    g.centre = t.origin + glm::dvec3(en.centre);
     g.radius = en.radius;
     g.l = en.l;
     bool opened = false;
@@ -710,7 +794,7 @@ struct TerrainLod::Impl {
       std::int64_t nix, niy;
       bool nb = neighbour(tile, k, ix, iy, d, nt, nix, niy);
       if (!nb) continue;  // pole edge: collapsed
-      const NodeEntry& q = entry(nt, k, nix, niy);
+      const NodeEntry& q = use(neighbour_index(tile, k, ix, iy, nt, nix, niy), nt);
       const bool nsplit = q.split;
       const double fq = q.f;
       if (!en.split && !nsplit) continue;
@@ -726,10 +810,11 @@ struct TerrainLod::Impl {
       const VertexRef* c1[4] = {m[kNorth], corner[1], m[kEast], &C};
       const VertexRef* c2[4] = {&C, m[kEast], corner[2], m[kSouth]};
       const VertexRef* c3[4] = {m[kWest], &C, m[kSouth], corner[3]};
-      emit(tile, k + 1, 2 * ix, 2 * iy, c0, en.f);
-      emit(tile, k + 1, 2 * ix + 1, 2 * iy, c1, en.f);
-      emit(tile, k + 1, 2 * ix + 1, 2 * iy + 1, c2, en.f);
-      emit(tile, k + 1, 2 * ix, 2 * iy + 1, c3, en.f);
+      const std::uint32_t ch = en.children;  // a split node has its children
+      emit(tile, k + 1, 2 * ix, 2 * iy, ch + 0, c0, en.f);
+      emit(tile, k + 1, 2 * ix + 1, 2 * iy, ch + 1, c1, en.f);
+      emit(tile, k + 1, 2 * ix + 1, 2 * iy + 1, ch + 3, c2, en.f);
+      emit(tile, k + 1, 2 * ix, 2 * iy + 1, ch + 2, c3, en.f);
     } else {
       // Leaf: a fan around the centre, counter-clockwise seen from outside:
       // NE, mN, NW, mW, SW, mS, SE, mE.
@@ -754,7 +839,7 @@ struct TerrainLod::Impl {
       }
       ++self.stats_.leaves;
       ++self.stats_.leaves_per_level[k];
-      leaves.insert(node_key(tile, k, ix, iy));
+      pool[i].leaf = 1;
       // Measured error: unresolved detail plus what the morph still holds back.
       double dev = C.fine_dev;
       for (int d = 0; d < 4; ++d)
@@ -866,9 +951,8 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   if (m.cache.size() > (std::size_t(1) << 20)) m.cache.clear();  // bounded memory (~70 MB)
   if (m.heights.size() > (std::size_t(1) << 20)) m.heights.clear();
   // Nodes persist across frames (their bounds and errors do not depend on the camera);
-  // the map is bounded like the caches (~90 MB).
-  if (m.nodes.size() > (std::size_t(1) << 20)) m.nodes.clear();
-  m.leaves.clear();
+  // the tree is bounded like the caches (~80 MB).
+  if (m.pool.size() > (std::size_t(1) << 20)) m.reset_nodes();
   m.patch_index.clear();
   m.worklist.clear();
   m.patch_id = 0;
@@ -882,6 +966,7 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
     throw Error("terrain camera: fov_y " + std::to_string(cam.fov_y_deg) + " deg must be in (0.1, 179), the "
                 "viewport positive and the position finite");
   m.eye = cam.position_m;
+  for (std::size_t i = 0; i < m.tiles.size(); ++i) m.tile_eye[i] = m.tiles[i].origin - m.eye;
   double ty = std::tan(cam.fov_y_deg * kPi / 360.0);
   m.P = cam.viewport_height_px / (2.0 * ty);
   m.tau = lod_.pixel_error;
@@ -950,10 +1035,11 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   } else {
     // Stage 2: quadtree refinement with per-node frustum culling, then 2:1 balance.
     for (std::size_t i = 0; i < nt; ++i)
-      if (m.tile_vis[i]) m.select(static_cast<int>(i), 0, 0, 0);
+      if (m.tile_vis[i]) m.select(static_cast<int>(i), 0, 0, 0, m.root(static_cast<int>(i)));
     m.balance();
     stats_.select_ms = ms_since(t0);
     stats_.select_cpu_ms = cpu_ms() - c0;
+    const double create_select_ms = stats_.create_ms;  // the mesh pass's creations are mesh time
     auto t1 = Clock::now();
     const double c1 = cpu_ms();
     const int L = levels_;
@@ -964,10 +1050,11 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
       std::int64_t s = std::int64_t(1) << L;
       VertexRef c[4] = {m.vref(gi0, gj0), m.vref(gi0 + s, gj0), m.vref(gi0 + s, gj0 + s), m.vref(gi0, gj0 + s)};
       const VertexRef* cp[4] = {&c[0], &c[1], &c[2], &c[3]};
-      m.emit(static_cast<int>(i), 0, 0, 0, cp, 1.0);
+      m.emit(static_cast<int>(i), 0, 0, 0, m.root(static_cast<int>(i)), cp, 1.0);
     }
     stats_.mesh_ms = ms_since(t1);
     stats_.mesh_cpu_ms = cpu_ms() - c1;
+    stats_.create_ms = create_select_ms;
   }
   stats_.patches = static_cast<std::int64_t>(out.patches.size());
   stats_.triangles = static_cast<std::int64_t>(out.triangles());
@@ -994,12 +1081,14 @@ int TerrainLod::leaf_level_at(double lat_deg, double lon_deg) const {
   int tx = static_cast<int>(gi >> L), ty = static_cast<int>(gj >> L);
   int tile = m.tile_index(tx, ty);
   std::int64_t li = gi - (static_cast<std::int64_t>(tx) << L), lj = gj - (static_cast<std::int64_t>(ty) << L);
-  for (int k = 0; k < L; ++k) {
-    std::int64_t ix = li >> (L - k), iy = lj >> (L - k);
-    std::uint64_t key = Impl::node_key(tile, k, ix, iy);
-    if (m.leaves.find(key)) return k;
-    const NodeEntry* e = m.nodes.find(key);
-    if (!e || e->stamp != m.frame || !e->split) return -1;
+  std::uint32_t i = m.roots[tile];
+  for (int k = 0; k < L && i; ++k) {
+    const NodeEntry& e = m.pool[i];
+    if (e.stamp != m.frame) return -1;
+    if (e.leaf) return k;
+    if (!e.split || !e.children) return -1;
+    int sh = L - k - 1;
+    i = e.children + static_cast<std::uint32_t>(((lj >> sh) & 1) << 1 | ((li >> sh) & 1));
   }
   return -1;
 }

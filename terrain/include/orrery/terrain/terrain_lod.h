@@ -63,9 +63,16 @@ struct LodStats {
   std::int64_t nodes_forced = 0;    // split by the 2:1 balance pass
   std::int64_t leaves = 0, patches = 0, triangles = 0;
   std::int64_t vertices_computed = 0;  // new fine vertices (not from the cache)
+  std::int64_t nodes_created = 0;      // nodes whose bounds and errors were computed now
+                                       // (the rest come from earlier frames)
+  std::int64_t heights_computed = 0;   // height-field samples taken now (not cached)
   double max_pixel_error = 0.0;     // measured: max over leaves of P * eps / l_min
   double select_ms = 0.0, mesh_ms = 0.0;  // LOD selection + culling; mesh extraction (wall)
   double select_cpu_ms = 0.0, mesh_cpu_ms = 0.0;  // the same as this thread's CPU time
+  // Part of select_ms (wall) spent creating nodes: sampling the true surface for their
+  // bounds and measured errors the first time the tree reaches them (the lazy form of the
+  // paper's precomputed d2; it falls to 0 over ground the tree has seen).
+  double create_ms = 0.0;
   bool sphere_mode = false;
   std::int64_t leaves_per_level[24] = {};
 };
