@@ -16,7 +16,7 @@ using namespace orrery::terrain;
 
 int main(int argc, char** argv) {
   if (argc < 8) {
-    std::fprintf(stderr, "usage: terrain_preview earth|mars LAT LON ALT_M HEADING PITCH OUT.png [W H]\n");
+    std::fprintf(stderr, "usage: terrain_preview earth|mars LAT LON ALT_M HEADING PITCH OUT.png [W H] [wire]\n");
     return 2;
   }
   std::string planet = argv[1];
@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   TerrainMesh mesh;
   const LodStats& st = tree.update(cam, mesh);
   glm::dvec3 sun = geo::direction_from_zenith_azimuth(cam.position_m, geo::deg_to_rad(60), geo::deg_to_rad(135));
-  auto img = testing::rasterise(mesh, cam, w, h, sun);
+  const bool wire = argc > 10 && std::string(argv[10]) == "wire";
+  auto img = testing::rasterise(mesh, cam, w, h, sun, wire);
   ImageF f;
   f.width = w;
   f.height = h;

@@ -846,9 +846,6 @@ struct TerrainLod::Impl {
         if (has[d]) dev = std::max(dev, static_cast<double>(M[d].fine_dev));
       double err = P * std::max<double>(nd.own, dev) / g.l;
       self.stats_.max_pixel_error = std::max(self.stats_.max_pixel_error, err);
-      if (err > 1.0 * tau && std::getenv("LOD_DEBUG"))
-        std::fprintf(stderr, "err %.3f own %.3f cdev %.3f mdev %.3f l %.1f f %.3f k %d a %d\n", err, P * nd.own / g.l,
-                     P * C.fine_dev / g.l, P * dev / g.l, g.l, en.f, k, t.a);
     }
     if (opened) end_patch();
   }
@@ -923,6 +920,9 @@ void TerrainLod::set_settings(const LodSettings& lod) {
     throw Error("terrain min_resolution C = " + std::to_string(lod.min_resolution) + " is outside (2, 1000]");
   if (!(lod.min_node_size_m > 0.01))
     throw Error("terrain min_node_size_m = " + std::to_string(lod.min_node_size_m) + " must be > 0.01");
+  // Röttger's C enters every node's propagated error (tiles and cached nodes): a new C
+  // rebuilds them (lazily); tau and the culling switches only change per-frame values.
+  const bool new_c = impl_ && lod.min_resolution != lod_.min_resolution;
   lod_ = lod;
   int amax = layout_.grid_log2;
   for (int n : layout_.grid_log2_per_tile) amax = std::max(amax, n);
@@ -930,7 +930,7 @@ void TerrainLod::set_settings(const LodSettings& lod) {
   while (L < 21 && height_->node_size_m(L) > lod_.min_node_size_m) ++L;
   int new_levels = std::max(L, amax) + 1;
   new_levels = std::min(new_levels, 21);
-  if (impl_ && new_levels != levels_) {
+  if (impl_ && (new_levels != levels_ || new_c)) {
     levels_ = new_levels;
     impl_ = std::make_unique<Impl>(*this);
     impl_->init();

@@ -24,7 +24,7 @@ struct SoftImage {
 };
 
 inline SoftImage rasterise(const TerrainMesh& mesh, const LodCamera& cam, int width, int height,
-                           const glm::dvec3& sun_dir = glm::dvec3(1, 0.3, 0.5)) {
+                           const glm::dvec3& sun_dir = glm::dvec3(1, 0.3, 0.5), bool wire = false) {
   SoftImage img;
   img.width = width;
   img.height = height;
@@ -77,6 +77,12 @@ inline SoftImage rasterise(const TerrainMesh& mesh, const LodCamera& cam, int wi
           float water = (mesh.ocean && (w0 * va.elevation_m + w1 * vb.elevation_m + w2 * vc.elevation_m) < 0) ? 1.f : 0.f;
           float lam = std::max(0.0f, glm::dot(n, sun));
           glm::vec3 col = alb * (0.08f + 0.92f * lam) + water * glm::vec3(0.0f, 0.01f, 0.03f);
+          if (wire) {  // triangle edges in dark red: distance to an edge = w * |area| / its length
+            auto len = [](const P& u, const P& v) { return std::hypot(u.x - v.x, u.y - v.y) + 1e-9f; };
+            float d = std::min({w0 * std::abs(area) / len(b, c), w1 * std::abs(area) / len(c, a),
+                                w2 * std::abs(area) / len(a, b)});
+            if (d < 0.6f) col = glm::vec3(0.5f, 0.0f, 0.0f);
+          }
           img.rgb[3 * i] = col.x, img.rgb[3 * i + 1] = col.y, img.rgb[3 * i + 2] = col.z;
         }
     }

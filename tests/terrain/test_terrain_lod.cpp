@@ -278,3 +278,70 @@ TEST(TerrainLod, NoMagentaInsideTheSilhouette) {
     EXPECT_EQ(magenta, 0) << "holes inside the silhouette at lat " << v.lat << " alt " << v.alt;
   }
 }
+
+// The refinement aims below tau with a margin for the geomorph's hold-back, so the
+// measured error (the true surface one level below each leaf, plus what morphing vertices
+// still hold back, over the leaf's distance) stays within tau, on and below the data grid.
+TEST(TerrainLod, MeasuredErrorStaysWithinTau) {
+  Earth& e = earth();
+  struct View {
+    double lat, lon, alt, heading, pitch;
+  };
+  const View views[] = {{46.55, 7.98, 300, 150, -5},  // below the data grid: procedural detail
+                        {46.55, 7.98, 3000, 150, -20},
+                        {27.99, 86.93, 1500, 200, -10},  // Everest
+                        {46.0, 8.0, 400e3, 0, -60}};
+  for (double tau : {1.0, 3.0}) {
+    LodSettings lod;
+    lod.pixel_error = tau;
+    TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, lod);
+    TerrainMesh m;
+    for (const View& v : views) {
+      LodCamera cam = e.camera(v.lat, v.lon, v.alt, v.heading, v.pitch);
+      cam.viewport_width_px = 960;
+      cam.viewport_height_px = 540;
+      const LodStats& st = tree.update(cam, m);
+      ASSERT_FALSE(st.sphere_mode);
+      EXPECT_GT(st.max_pixel_error, 0.2 * tau) << "tau " << tau << " at " << v.lat << ", " << v.lon << ", " << v.alt;
+      EXPECT_LE(st.max_pixel_error, tau) << "tau " << tau << " at " << v.lat << ", " << v.lon << ", " << v.alt;
+    }
+  }
+}
+
+// Demand 3: work only for what changed. Node bounds and errors persist across frames:
+// the same view again creates nothing, a small step creates few nodes, and a coarser
+// tolerance reuses what a finer one built.
+TEST(TerrainLod, NodesPersistAcrossFrames) {
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  TerrainMesh m;
+  LodCamera cam = e.camera(46.55, 7.98, 1000, 150, -10);
+  cam.viewport_width_px = 960;
+  cam.viewport_height_px = 540;
+  const LodStats first = tree.update(cam, m);
+  EXPECT_GT(first.nodes_created, 1000);
+  EXPECT_GT(first.heights_computed, 1000);
+  const std::size_t triangles = m.triangles();
+  const LodStats again = tree.update(cam, m);
+  EXPECT_EQ(again.nodes_created, 0);
+  EXPECT_EQ(again.heights_computed, 0);
+  EXPECT_EQ(again.nodes_visited, first.nodes_visited);
+  EXPECT_EQ(m.triangles(), triangles);
+  // 10 m forwards (about one frame at 600 m/s, 60 fps).
+  glm::dvec3 fwd = cam.orientation * glm::dvec3(0, 0, -1);
+  cam.position_m += 10.0 * fwd;
+  const LodStats step = tree.update(cam, m);
+  EXPECT_LT(step.nodes_created, step.nodes_visited / 10);
+  // Finer, then coarser again: the coarser selection needs no new node.
+  LodSettings lod = tree.settings();
+  lod.pixel_error = 0.5;
+  tree.set_settings(lod);
+  EXPECT_GT(tree.update(cam, m).nodes_created, 0);
+  lod.pixel_error = 1.0;
+  tree.set_settings(lod);
+  EXPECT_EQ(tree.update(cam, m).nodes_created, 0);
+  // A new Röttger C changes every propagated error: the nodes are rebuilt.
+  lod.min_resolution = 12.0;
+  tree.set_settings(lod);
+  EXPECT_GT(tree.update(cam, m).nodes_created, 1000);
+}
