@@ -59,7 +59,7 @@ static Result fly(render::GlContext& ctx, const std::string& planet, scene::Came
     };
     res.sky_ms += ms("sky") / frames;
     res.planet_ms += ms("planet") / frames;
-    res.triangles += double(engine.last_stats().triangles) / frames;
+    res.triangles += double(engine.last_stats().counter("terrain.triangles")) / frames;  // terrain only, as the paper
   }
   return res;
 }

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   cam.orientation = geo::look_rotation(
       geo::direction_from_heading_pitch(cam.position_m, geo::deg_to_rad(heading), geo::deg_to_rad(pitch)),
       glm::normalize(cam.position_m));
+  if (const char* fov = std::getenv("PREVIEW_FOV")) cam.fov_y_deg = std::atof(fov);  // default 60
   cam.viewport_width_px = w;
   cam.viewport_height_px = h;
   TerrainMesh mesh;

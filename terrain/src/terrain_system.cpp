@@ -69,7 +69,12 @@ void TerrainService::run(Engine& engine, FrameStats& stats) {
   stats.add("terrain.nodes_frustum_culled", stats_.nodes_frustum_culled);
   stats.add("terrain.patches", stats_.patches);
   stats.add("terrain.max_error_px_x1000", static_cast<std::int64_t>(std::lround(stats_.max_pixel_error * 1000)));
-  stats.triangles += static_cast<std::uint64_t>(stats_.triangles);
+  // The mesh's triangles; FrameStats::triangles counts what the renderer draws (this mesh
+  // once drawn, plus the sky), so the LOD's own count is a counter of its own.
+  stats.add("terrain.triangles", stats_.triangles);
+  stats.add("terrain.nodes_visited", stats_.nodes_visited);
+  stats.add("terrain.nodes_created", stats_.nodes_created);
+  stats.add("terrain.heights_computed", stats_.heights_computed);
   stats.times_ms["terrain.select"] += stats_.select_ms;
   stats.times_ms["terrain.mesh"] += stats_.mesh_ms;
 }

@@ -32,7 +32,9 @@ TEST(TerrainSystem, RunsOnlyWhenCameraOrTerrainChanged) {
   ASSERT_TRUE(s1.ran("terrain"));
   EXPECT_GT(s1.counter("terrain.nodes_refined"), 0);
   EXPECT_GT(s1.counter("terrain.tiles_culled"), 0);
-  EXPECT_GT(s1.triangles, 0u);
+  EXPECT_GT(s1.counter("terrain.triangles"), 0);
+  EXPECT_GT(s1.counter("terrain.nodes_created"), 0);
+  EXPECT_EQ(s1.triangles, 0u);  // nothing drawn: no renderer in this test
   auto& svc = engine.service<TerrainService>();
   ASSERT_NE(svc.mesh(), nullptr);
   EXPECT_NE(svc.elevation_source().find("MOLA"), std::string::npos) << svc.elevation_source();
