@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "flat_map.h"
+#include "polar_cap.h"
 #include "orrery/core/error.h"
 #include "orrery/core/parallel.h"
 
@@ -44,7 +45,15 @@ struct NodeData {
 };
 
 struct Tile {
-  int tx = 0, ty = 0, a = 0;
+  int tx = 0, ty = 0, a = 0;        // lat/lon tiles: column and row (-1 for cap tiles)
+  int cap = -1, q = 0, sa = 0, sb = 0;  // cap tiles: cap (0 north, 1 south), quad, sub-tile
+  int size_off = 0;                 // levels by which this tile's nodes are smaller than a
+                                    // lat/lon tile's of the same level (caps: ~2)
+  bool replaced = false;            // a pole row's lat/lon tile that the caps stand in for
+  struct Adj {
+    int tile = -1, edge = 0;        // the tile across an edge (-1: none, a pole) and its edge
+    bool reversed = false;          // positions along the edge run the other way there
+  } adj[4];
   bool built = false;
   std::vector<float> h;             // raw heights, (2^a + 1)^2, row 0 north
   std::vector<NodeData> nodes;      // levels 0..a-1
@@ -109,7 +118,7 @@ class NodePool {
 
 struct VertexRef {
   std::uint64_t key = 0;
-  std::int64_t gi = 0, gj = 0;  // uncanonical (for uv)
+  glm::vec2 uv{0.0f};           // equirectangular (u runs to 1 at the last tile's east edge)
   glm::dvec3 pos{0.0};
   glm::vec3 normal{0.0f};
   glm::vec3 albedo{0.0f};
@@ -176,6 +185,8 @@ struct TerrainLod::Impl {
   double cos_half[32] = {}, sin_half[32] = {};  // half a node's latitude extent, per level
   double amp[34] = {}, bound[34] = {};           // detail octave amplitude and its bound
   double quarter_pow[34] = {};                   // 4^-i / 2: bicubic bend i levels down
+  detail::PolarCaps caps;                        // see polar_cap.h
+  double cap_detail_scale = 1.0;                 // detail scale at the caps' rim (their largest)
 
   explicit Impl(TerrainLod& s) : self(s) {}
 
@@ -192,6 +203,63 @@ struct TerrainLod::Impl {
     return static_cast<std::uint64_t>(gj) * nx + gi;
   }
   int tile_index(int tx, int ty) const { return ty * self.layout_.tiles_x + tx; }
+  int cap_tile_index(int c, int q, int sa, int sb) const {
+    return self.layout_.tiles_x * self.layout_.tiles_y + ((c * 3 + q) * caps.n + sb) * caps.n + sa;
+  }
+
+  // A point of a tile's local lattice (li, lj in [0, 2^L]) by its canonical name: a point
+  // of the lat/lon lattice (gi, gj), or a cap point (polar_cap.h). Shared points of
+  // neighbouring tiles get the same name, key, height and vertex.
+  struct VId {
+    std::uint64_t key = 0;
+    bool lattice = true;
+    std::int64_t gi = 0, gj = 0;
+    detail::PolarCaps::Point cap;
+  };
+  VId vid(const Tile& t, std::int64_t li, std::int64_t lj) const {
+    const int L = self.levels_;
+    VId v;
+    if (t.cap < 0) {
+      v.gi = (static_cast<std::int64_t>(t.tx) << L) + li;
+      v.gj = (static_cast<std::int64_t>(t.ty) << L) + lj;
+      v.key = vertex_key(v.gi, v.gj);
+      return v;
+    }
+    v.cap = caps.canonical(t.cap, t.q, (static_cast<std::int64_t>(t.sa) << L) + li,
+                           (static_cast<std::int64_t>(t.sb) << L) + lj);
+    if (v.cap.lattice) {
+      v.gi = v.cap.gi;
+      v.gj = v.cap.gj;
+      v.key = vertex_key(v.gi, v.gj);
+    } else {
+      v.lattice = false;
+      v.key = detail::PolarCaps::key(v.cap);
+    }
+    return v;
+  }
+  glm::dvec3 vdir(const VId& v) const {
+    if (v.lattice) return v.gj <= 0 || v.gj >= ny ? dir(0, v.gj) : dir(v.gi, v.gj);
+    return caps.dir(v.cap.c, v.cap.q, static_cast<double>(v.cap.i), static_cast<double>(v.cap.j));
+  }
+  // Detail octaves a cap point carries: those of the quadtree level it is born at,
+  // expressed in the lat/lon lattice's levels (a sub-tile is ~2^offset times smaller).
+  int cap_octave(const detail::PolarCaps::Point& c) const {
+    std::uint64_t bits = static_cast<std::uint64_t>(c.i) | static_cast<std::uint64_t>(c.j);
+    int tz = bits ? std::countr_zero(bits) : 64;
+    return self.levels_ - std::min(tz, self.levels_) - 1 + caps.level_offset;
+  }
+  // Raw height of a canonical point, uncached (thread-safe: tiles build in parallel).
+  double compute_height(const VId& v) const {
+    if (v.lattice) return self.height_->height_at_lattice(v.gi, v.gj, self.levels_);
+    glm::dvec3 d = vdir(v);
+    double lat = std::asin(std::clamp(d.z, -1.0, 1.0)) * 180.0 / kPi;
+    double lon = std::atan2(d.y, d.x) * 180.0 / kPi;
+    return self.height_->height_m(lat, lon, cap_octave(v.cap));
+  }
+  static glm::vec2 uv_of(const glm::dvec3& d) {
+    double lat = std::asin(std::clamp(d.z, -1.0, 1.0)), lon = std::atan2(d.y, d.x);
+    return glm::vec2(static_cast<float>((lon + kPi) / (2 * kPi)), static_cast<float>((kPi / 2 - lat) / kPi));
+  }
 
   // --- tiles ------------------------------------------------------------------------
   void init() {
@@ -202,7 +270,11 @@ struct TerrainLod::Impl {
     R = self.height_->radius_m();
     step_lat_rad = kPi / ny;
     step_lon_rad = 2 * kPi / nx;
-    tiles.resize(static_cast<std::size_t>(lay.tiles_x) * lay.tiles_y);
+    caps.setup(lay.tiles_x, lay.tiles_y, L);
+    caps.enabled = caps.enabled && lay.polar_caps;
+    cap_detail_scale = HeightField::detail_scale(90.0 - caps.rho0 * 180.0 / kPi);
+    const int n_latlon = lay.tiles_x * lay.tiles_y;
+    tiles.resize(static_cast<std::size_t>(n_latlon) + (caps.enabled ? 6u * caps.n * caps.n : 0u));
     roots.assign(tiles.size(), 0u);
     tile_eye.assign(tiles.size(), glm::dvec3(0.0));
     for (int k = 0; k < 34; ++k) {
@@ -215,24 +287,90 @@ struct TerrainLod::Impl {
       cos_half[k] = std::cos(half);
       sin_half[k] = std::sin(half);
     }
+    auto grid_of = [&](int tx, int ty) {
+      return lay.grid_log2_per_tile.empty() ? lay.grid_log2 : lay.grid_log2_per_tile[tile_index(tx, ty)];
+    };
     for (int ty = 0; ty < lay.tiles_y; ++ty)
       for (int tx = 0; tx < lay.tiles_x; ++tx) {
         Tile& t = tiles[tile_index(tx, ty)];
         t.tx = tx;
         t.ty = ty;
-        t.a = lay.grid_log2_per_tile.empty() ? lay.grid_log2 : lay.grid_log2_per_tile[tile_index(tx, ty)];
-        a_max = std::max(a_max, t.a);
-        std::int64_t gi0 = static_cast<std::int64_t>(tx) << L, gj0 = static_cast<std::int64_t>(ty) << L;
-        std::int64_t s = std::int64_t(1) << L;
-        t.centre_dir = dir(gi0 + s / 2, gj0 + s / 2);
-        t.origin = t.centre_dir * R;
-        double cap = 0;
-        for (int c = 0; c < 4; ++c) {
-          glm::dvec3 cd = dir(gi0 + (c & 1) * s, gj0 + (c >> 1) * s);
-          cap = std::max(cap, std::acos(std::clamp(glm::dot(cd, t.centre_dir), -1.0, 1.0)));
-        }
-        t.cap_angle = cap * 1.0001 + 1e-9;
+        t.a = grid_of(tx, ty);
+        t.replaced = caps.enabled && (ty == 0 || ty == lay.tiles_y - 1);
+        if (!t.replaced) a_max = std::max(a_max, t.a);
       }
+    if (caps.enabled)
+      for (int c = 0; c < 2; ++c)
+        for (int q = 0; q < 3; ++q)
+          for (int sb = 0; sb < caps.n; ++sb)
+            for (int sa = 0; sa < caps.n; ++sa) {
+              Tile& t = tiles[cap_tile_index(c, q, sa, sb)];
+              t.tx = t.ty = -1;
+              t.cap = c, t.q = q, t.sa = sa, t.sb = sb;
+              t.size_off = caps.level_offset;
+              // The same sample spacing as the pole row's tiles it replaces.
+              t.a = std::max(1, grid_of(0, c == 0 ? 0 : lay.tiles_y - 1) - caps.level_offset);
+              a_max = std::max(a_max, t.a);
+            }
+    const std::int64_t S = std::int64_t(1) << L;
+    for (Tile& t : tiles) {
+      if (t.replaced) continue;
+      t.centre_dir = vdir(vid(t, S / 2, S / 2));
+      t.origin = t.centre_dir * R;
+      double cap = 0;
+      for (int c = 0; c < 9; ++c) {  // corners and edge midpoints (cap tiles' edges bulge)
+        glm::dvec3 cd = vdir(vid(t, (c % 3) * S / 2, (c / 3) * S / 2));
+        cap = std::max(cap, std::acos(std::clamp(glm::dot(cd, t.centre_dir), -1.0, 1.0)));
+      }
+      t.cap_angle = cap * (t.cap < 0 ? 1.0001 : 1.01) + 1e-9;
+    }
+    link_tiles();
+  }
+
+  // Which tile lies across each tile edge (polar_cap.h has the caps' layout).
+  void link_tiles() {
+    const auto& lay = self.layout_;
+    const int n = caps.n, t3 = lay.tiles_x / 3;
+    using Adj = Tile::Adj;
+    // The rim edge of the cap sub-tile next to lat/lon tile column tx (north-cap terms).
+    auto rim = [&](int c, int tx) -> Adj {
+      int txn = c == 0 ? tx : lay.tiles_x - 1 - tx;
+      int q = txn / t3, r = txn % t3;
+      bool rev = r >= n;
+      Adj a{r < n ? cap_tile_index(c, q, r, n - 1) : cap_tile_index(c, q, n - 1, t3 - 1 - r), r < n ? kSouth : kEast, rev};
+      if (c == 1) a.reversed = !a.reversed;  // the south cap runs lon -> -lon
+      return a;
+    };
+    for (int ty = 0; ty < lay.tiles_y; ++ty)
+      for (int tx = 0; tx < lay.tiles_x; ++tx) {
+        Tile& t = tiles[tile_index(tx, ty)];
+        if (t.replaced) continue;
+        t.adj[kEast] = Adj{tile_index((tx + 1) % lay.tiles_x, ty), kWest, false};
+        t.adj[kWest] = Adj{tile_index((tx + lay.tiles_x - 1) % lay.tiles_x, ty), kEast, false};
+        if (ty == 0) t.adj[kNorth] = Adj{};
+        else if (caps.enabled && ty == 1) t.adj[kNorth] = rim(0, tx);
+        else t.adj[kNorth] = Adj{tile_index(tx, ty - 1), kSouth, false};
+        if (ty == lay.tiles_y - 1) t.adj[kSouth] = Adj{};
+        else if (caps.enabled && ty == lay.tiles_y - 2) t.adj[kSouth] = rim(1, tx);
+        else t.adj[kSouth] = Adj{tile_index(tx, ty + 1), kNorth, false};
+      }
+    if (!caps.enabled) return;
+    for (int c = 0; c < 2; ++c)
+      for (int q = 0; q < 3; ++q)
+        for (int sb = 0; sb < n; ++sb)
+          for (int sa = 0; sa < n; ++sa) {
+            Tile& t = tiles[cap_tile_index(c, q, sa, sb)];
+            const int row = c == 0 ? 1 : lay.tiles_y - 2, rim_edge = c == 0 ? kNorth : kSouth;
+            auto latlon = [&](int txn) { return tile_index(c == 0 ? txn : lay.tiles_x - 1 - txn, row); };
+            t.adj[kEast] = sa < n - 1 ? Adj{cap_tile_index(c, q, sa + 1, sb), kWest, false}
+                                      : Adj{latlon(q * t3 + t3 - 1 - sb), rim_edge, c == 0};
+            t.adj[kSouth] = sb < n - 1 ? Adj{cap_tile_index(c, q, sa, sb + 1), kNorth, false}
+                                       : Adj{latlon(q * t3 + sa), rim_edge, c == 1};
+            t.adj[kWest] = sa > 0 ? Adj{cap_tile_index(c, q, sa - 1, sb), kEast, false}
+                                  : Adj{cap_tile_index(c, (q + 2) % 3, sb, 0), kNorth, false};
+            t.adj[kNorth] = sb > 0 ? Adj{cap_tile_index(c, q, sa, sb - 1), kSouth, false}
+                                   : Adj{cap_tile_index(c, (q + 1) % 3, 0, sa), kWest, false};
+          }
   }
 
   double lat_of(std::int64_t gj) const { return kPi / 2 - static_cast<double>(gj) * step_lat_rad; }
@@ -249,25 +387,35 @@ struct TerrainLod::Impl {
     const std::int64_t step = std::int64_t(1) << (L - a);
     const std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
     t.h.resize(static_cast<std::size_t>(n) * n);
-    std::vector<double> clat(n), slat(n), clon(n), slon(n);
-    for (int j = 0; j < n; ++j) {
-      double la = lat_of(gj0 + j * step);
-      clat[j] = std::cos(la);
-      slat[j] = std::sin(la);
-    }
-    for (int i = 0; i < n; ++i) {
-      double lo = lon_of(gi0 + i * step);
-      clon[i] = std::cos(lo);
-      slon[i] = std::sin(lo);
-    }
     std::vector<glm::dvec3> p(t.h.size());
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        float h = static_cast<float>(hf.height_at_lattice(gi0 + i * step, gj0 + j * step, L));
-        t.h[static_cast<std::size_t>(j) * n + i] = h;
-        double r = R + hf.display_m(h);
-        p[static_cast<std::size_t>(j) * n + i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
+    if (t.cap < 0) {
+      std::vector<double> clat(n), slat(n), clon(n), slon(n);
+      for (int j = 0; j < n; ++j) {
+        double la = lat_of(gj0 + j * step);
+        clat[j] = std::cos(la);
+        slat[j] = std::sin(la);
       }
+      for (int i = 0; i < n; ++i) {
+        double lo = lon_of(gi0 + i * step);
+        clon[i] = std::cos(lo);
+        slon[i] = std::sin(lo);
+      }
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          float h = static_cast<float>(hf.height_at_lattice(gi0 + i * step, gj0 + j * step, L));
+          t.h[static_cast<std::size_t>(j) * n + i] = h;
+          double r = R + hf.display_m(h);
+          p[static_cast<std::size_t>(j) * n + i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
+        }
+    } else {
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          VId v = vid(t, i * step, j * step);
+          float h = static_cast<float>(compute_height(v));
+          t.h[static_cast<std::size_t>(j) * n + i] = h;
+          p[static_cast<std::size_t>(j) * n + i] = vdir(v) * (R + hf.display_m(h));
+        }
+    }
     auto P = [&](int i, int j) -> const glm::dvec3& { return p[static_cast<std::size_t>(j) * n + i]; };
     t.nodes.assign(Tile::offset(a), NodeData{});
     std::vector<float> own5(Tile::offset(a));
@@ -278,7 +426,8 @@ struct TerrainLod::Impl {
       for (int iy = 0; iy < cells; ++iy)
         for (int ix = 0; ix < cells; ++ix) {
           int i0 = ix * s, j0 = iy * s;
-          const bool npole = t.ty == 0 && j0 == 0, spole = t.ty == self.layout_.tiles_y - 1 && j0 + s == n - 1;
+          const bool npole = t.cap < 0 && t.ty == 0 && j0 == 0;
+          const bool spole = t.cap < 0 && t.ty == self.layout_.tiles_y - 1 && j0 + s == n - 1;
           double e = own_deviation([&](int i, int j) -> const glm::dvec3& { return P(i0 + i * hs, j0 + j * hs); },
                                    npole, spole);
           std::size_t idx = Tile::offset(k) + static_cast<std::size_t>(iy) * cells + ix;
@@ -293,13 +442,13 @@ struct TerrainLod::Impl {
                 hi = std::max(hi, v);
               }
             // All virtual octaves, plus a tenth of the relief for the bicubic's overshoot.
-            float b = static_cast<float>(hf.detail_bound_m(a) + 0.1 * (hi - lo));
+            float b = static_cast<float>(hf.detail_bound_m(a + t.size_off) + 0.1 * (hi - lo));
             // Displayed bounds; over open sea (even with all detail) both are 0: flat.
             nd.hmin = static_cast<float>(hf.display_m(lo - b));
             nd.hmax = static_cast<float>(hf.display_m(hi + b));
-            double ds = node_detail_scale(gj0 + static_cast<std::int64_t>(j0) * step, static_cast<std::int64_t>(s) * step);
+            double ds = node_detail_scale(t, j0 * step, static_cast<std::int64_t>(s) * step);
             // Ruggedness bound: twice the leaf's mean slope (relief over size), clamped.
-            float rug = static_cast<float>(std::clamp(2.0 * (hi - lo) / hf.node_size_m(a - 1) / HeightField::kRuggedSlope,
+            float rug = static_cast<float>(std::clamp(2.0 * (hi - lo) / hf.node_size_m(a - 1 + t.size_off) / HeightField::kRuggedSlope,
                                                       HeightField::kRuggedMin, HeightField::kRuggedMax));
             rug_tmp[static_cast<std::size_t>(iy) * cells + ix] = rug;
             double own = std::max(e, vown(t, a, static_cast<float>(e), nd.hmax, ds, rug));
@@ -337,10 +486,13 @@ struct TerrainLod::Impl {
     if (hf.ocean() && hmax_display <= 0.0f) return 0.0;  // flat sea
     // Bicubic between grid samples bends by up to ~half the leaf's deviation at the first
     // virtual level, then falls by 4 per level (quadratic).
-    return amp[kk] * detail_scale * rug + e5 * quarter_pow[kk - t.a];
+    return amp[std::min(kk + t.size_off, 33)] * detail_scale * rug + e5 * quarter_pow[kk - t.a];
   }
-  // Largest detail scale over rows [gj0, gj0 + s] (the equator-most latitude).
-  double node_detail_scale(std::int64_t gj0, std::int64_t s) const {
+  // Largest detail scale over a node's local rows [lj0, lj0 + s] (its equator-most
+  // latitude); cap tiles: the rim's.
+  double node_detail_scale(const Tile& t, std::int64_t lj0, std::int64_t s) const {
+    if (t.cap >= 0) return cap_detail_scale;
+    const std::int64_t gj0 = (static_cast<std::int64_t>(t.ty) << self.levels_) + lj0;
     // Tiles wholly within 60 degrees of the equator have full detail: no trigonometry.
     if (std::abs(lat_of(gj0)) <= kPi / 3 + 1e-12 && std::abs(lat_of(gj0 + s)) <= kPi / 3 + 1e-12) return 1.0;
     double la = std::abs(lat_of(gj0)), lb = std::abs(lat_of(gj0 + s));
@@ -376,17 +528,16 @@ struct TerrainLod::Impl {
       const int L = self.levels_;
       const HeightField& hf = *self.height_;
       std::int64_t s = std::int64_t(1) << (L - k);
-      std::int64_t gi = (static_cast<std::int64_t>(t.tx) << L) + ix * s + s / 2;
-      std::int64_t gj = (static_cast<std::int64_t>(t.ty) << L) + iy * s + s / 2;
-      double hc = raw_height(gi, gj);
-      double dem_slope = 2.0 * (nd.hmax - nd.hmin) / hf.node_size_m(t.a - 1);
+      double hc = raw_height(vid(t, ix * s + s / 2, iy * s + s / 2));
+      const int off = t.size_off;
+      double dem_slope = 2.0 * (nd.hmax - nd.hmin) / hf.node_size_m(t.a - 1 + off);
       double detail_slope = 2.5 * hf.detail_roughness() * t.leaf_rug[li] * (k - t.a + 1);
-      double half = 0.75 * hf.node_size_m(k) * (dem_slope + detail_slope) + bound[std::min(k + 1, 33)];
+      double half = 0.75 * hf.node_size_m(k + off) * (dem_slope + detail_slope) + bound[std::min(k + 1 + off, 33)];
       out.hmin = static_cast<float>(hf.display_m(hc - half));
       out.hmax = static_cast<float>(hf.display_m(hc + half));
     }
     std::int64_t sk = std::int64_t(1) << (self.levels_ - k);
-    double ds = node_detail_scale((static_cast<std::int64_t>(t.ty) << self.levels_) + iy * sk, sk);
+    double ds = node_detail_scale(t, iy * sk, sk);
     float rug = t.leaf_rug[li];
     // Own error measured on the true surface one level down; below that, the estimate.
     out.own = measured_own(tile, k, ix, iy);
@@ -402,23 +553,32 @@ struct TerrainLod::Impl {
     if (k + 2 > L) return 0.0f;
     const Tile& t = tiles[tile];
     const std::int64_t s = std::int64_t(1) << (L - k), q = s / 4;
-    const std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s;
-    const std::int64_t gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
-    double clat[5], slat[5], clon[5], slon[5];
-    for (int j = 0; j < 5; ++j) {
-      double la = lat_of(gj0 + j * q), lo = lon_of(gi0 + j * q);
-      clat[j] = std::cos(la), slat[j] = std::sin(la);
-      clon[j] = std::cos(lo), slon[j] = std::sin(lo);
-    }
     glm::dvec3 p[5][5];
     const HeightField& hf = *self.height_;
-    for (int j = 0; j < 5; ++j)
-      for (int i = 0; i < 5; ++i) {
-        double r = R + hf.display_m(raw_height(gi0 + i * q, gj0 + j * q));
-        p[j][i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
+    if (t.cap < 0) {
+      const std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s;
+      const std::int64_t gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
+      double clat[5], slat[5], clon[5], slon[5];
+      for (int j = 0; j < 5; ++j) {
+        double la = lat_of(gj0 + j * q), lo = lon_of(gi0 + j * q);
+        clat[j] = std::cos(la), slat[j] = std::sin(la);
+        clon[j] = std::cos(lo), slon[j] = std::sin(lo);
       }
+      for (int j = 0; j < 5; ++j)
+        for (int i = 0; i < 5; ++i) {
+          double r = R + hf.display_m(raw_height(gi0 + i * q, gj0 + j * q));
+          p[j][i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
+        }
+    } else {
+      for (int j = 0; j < 5; ++j)
+        for (int i = 0; i < 5; ++i) {
+          VId v = vid(t, ix * s + i * q, iy * s + j * q);
+          p[j][i] = vdir(v) * (R + hf.display_m(raw_height(v)));
+        }
+    }
     const std::int64_t cells = std::int64_t(1) << k;
-    const bool npole = t.ty == 0 && iy == 0, spole = t.ty == self.layout_.tiles_y - 1 && iy == cells - 1;
+    const bool npole = t.cap < 0 && t.ty == 0 && iy == 0;
+    const bool spole = t.cap < 0 && t.ty == self.layout_.tiles_y - 1 && iy == cells - 1;
     double e = own_deviation([&](int i, int j) -> const glm::dvec3& { return p[2 * j][2 * i]; }, npole, spole);
     for (int c = 0; c < 4; ++c) {
       int ci = 2 * (c & 1), cj = 2 * (c >> 1);
@@ -432,6 +592,19 @@ struct TerrainLod::Impl {
     const Tile& t = tiles[tile];
     const int L = self.levels_;
     std::int64_t s = std::int64_t(1) << (L - k);
+    if (t.cap >= 0) {  // cap tiles: from the node's corner and edge-midpoint directions
+      glm::dvec3 d[9];
+      for (int c = 0; c < 9; ++c) d[c] = vdir(vid(t, ix * s + (c % 3) * s / 2, iy * s + (c / 3) * s / 2));
+      const glm::dvec3 u = d[4];
+      double theta = 0;
+      for (int c = 0; c < 9; ++c) theta = std::max(theta, std::acos(std::clamp(glm::dot(d[c], u), -1.0, 1.0)));
+      NodeGeom g;
+      g.centre = u * (R + 0.5 * (nd.hmin + nd.hmax));
+      g.radius = (R + nd.hmax) * theta * 1.02 + 0.5 * (nd.hmax - nd.hmin) + 1e-3;
+      g.d = R * std::sqrt(glm::length(glm::cross(d[2] - d[0], d[6] - d[0])));
+      g.l = std::max(glm::length(eye - g.centre) - g.radius, 1e-3);
+      return g;
+    }
     std::int64_t gi = (static_cast<std::int64_t>(t.tx) << L) + ix * s + s / 2;
     std::int64_t gj = (static_cast<std::int64_t>(t.ty) << L) + iy * s + s / 2;
     double lat = lat_of(gj), lon = lon_of(gi);
@@ -464,25 +637,27 @@ struct TerrainLod::Impl {
     return false;
   }
 
-  // Same-level neighbour across an edge; false at a pole.
+  // Same-level neighbour across an edge, in its tile's coordinates; false at a pole.
   bool neighbour(int tile, int k, std::int64_t ix, std::int64_t iy, int d, int& nt,
                  std::int64_t& nix, std::int64_t& niy) const {
-    const auto& lay = self.layout_;
     const std::int64_t cells = std::int64_t(1) << k;
-    int tx = tiles[tile].tx, ty = tiles[tile].ty;
     nix = ix + kDi[d];
     niy = iy + kDj[d];
-    if (nix < 0) nix += cells, tx = (tx + lay.tiles_x - 1) % lay.tiles_x;
-    if (nix >= cells) nix -= cells, tx = (tx + 1) % lay.tiles_x;
-    if (niy < 0) {
-      if (ty == 0) return false;
-      niy += cells, --ty;
+    if (nix >= 0 && nix < cells && niy >= 0 && niy < cells) {
+      nt = tile;
+      return true;
     }
-    if (niy >= cells) {
-      if (ty == lay.tiles_y - 1) return false;
-      niy -= cells, ++ty;
+    const Tile::Adj& a = tiles[tile].adj[d];
+    if (a.tile < 0) return false;
+    std::int64_t p = (d == kNorth || d == kSouth) ? ix : iy;  // position along the edge
+    if (a.reversed) p = cells - 1 - p;
+    nt = a.tile;
+    switch (a.edge) {
+      case kNorth: nix = p, niy = 0; break;
+      case kSouth: nix = p, niy = cells - 1; break;
+      case kWest: nix = 0, niy = p; break;
+      default: nix = cells - 1, niy = p; break;
     }
-    nt = tile_index(tx, ty);
     return true;
   }
 
@@ -646,13 +821,29 @@ struct TerrainLod::Impl {
     return *h;
   }
 
-  const FineVertex& fine(std::uint64_t key, std::int64_t gi, std::int64_t gj) {
-    auto [v, inserted] = cache.insert(key);
+  // Raw height of any canonical point (cached).
+  double raw_height(const VId& v) {
+    if (v.lattice) return raw_height(v.gi, v.gj);
+    auto [h, inserted] = heights.insert(v.key);
+    if (inserted) {
+      *h = static_cast<float>(compute_height(v));
+      ++self.stats_.heights_computed;
+    }
+    return *h;
+  }
+
+  const FineVertex& fine(const VId& id) {
+    auto [v, inserted] = cache.insert(id.key);
     if (!inserted) {
       v->last_frame = frame;
       return *v;
     }
     ++self.stats_.vertices_computed;
+    if (!id.lattice) {
+      *v = fine_cap(id);
+      return *v;
+    }
+    std::int64_t gi = id.gi, gj = id.gj;
     const HeightField& hf = *self.height_;
     const int L = self.levels_;
     if (gj <= 0 || gj >= ny) gi = 0;
@@ -686,12 +877,52 @@ struct TerrainLod::Impl {
     return *v;
   }
 
-  VertexRef vref(std::int64_t gi, std::int64_t gj) {
+  // A cap point's vertex: the normal from central differences of the true surface in the
+  // tangent plane (any two orthonormal tangents do; the pole has no east).
+  FineVertex fine_cap(const VId& id) {
+    const HeightField& hf = *self.height_;
+    const glm::dvec3 up = vdir(id);
+    float h = static_cast<float>(raw_height(id));
+    double r = R + hf.display_m(h);
+    std::uint64_t bits = static_cast<std::uint64_t>(id.cap.i) | static_cast<std::uint64_t>(id.cap.j);
+    int tz = bits ? std::countr_zero(bits) : 62;
+    int e = std::min(tz, self.levels_ - a_max);
+    // Spacing in metres: a lattice step is the sub-tile size / 2^L.
+    const double step_m = R * caps.rho0 / static_cast<double>(caps.side);
+    const double dl = std::ldexp(1.0, e) * step_m;
+    glm::dvec3 t1 = glm::normalize(glm::cross(std::abs(up.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0), up));
+    glm::dvec3 t2 = glm::cross(up, t1);
+    const int oct = self.levels_ - e - 1 + caps.level_offset;  // the octaves of points dl away
+    auto sample = [&](const glm::dvec3& d) {
+      glm::dvec3 u = glm::normalize(d);
+      double lat = std::asin(std::clamp(u.z, -1.0, 1.0)) * 180.0 / kPi, lon = std::atan2(u.y, u.x) * 180.0 / kPi;
+      return hf.display_m(hf.height_m(lat, lon, oct));
+    };
+    const double a = dl / R;
+    double g1 = (sample(up + a * t1) - sample(up - a * t1)) / (2 * dl);
+    double g2 = (sample(up + a * t2) - sample(up - a * t2)) / (2 * dl);
+    FineVertex fv;
+    fv.pos = up * r;
+    fv.normal = glm::vec3(glm::normalize(up - g1 * t1 - g2 * t2));
+    fv.elevation = h;
+    double lat = std::asin(std::clamp(up.z, -1.0, 1.0)) * 180.0 / kPi, lon = std::atan2(up.y, up.x) * 180.0 / kPi;
+    fv.albedo = self.albedo_->sample(lat, lon, h, std::sqrt(g1 * g1 + g2 * g2));
+    fv.last_frame = frame;
+    return fv;
+  }
+
+  VertexRef vref(const Tile& t, std::int64_t li, std::int64_t lj) {
     VertexRef r;
-    r.key = vertex_key(gi, gj);
-    r.gi = gi;
-    r.gj = gj;
-    const FineVertex& f = fine(r.key, gi, gj);
+    const VId id = vid(t, li, lj);
+    r.key = id.key;
+    if (t.cap < 0) {  // uncanonical: u runs to 1 at the last tile's east edge
+      const int L = self.levels_;
+      r.uv = glm::vec2(static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.tx) << L) + li) / nx),
+                       static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.ty) << L) + lj) / ny));
+    } else {
+      r.uv = uv_of(vdir(id));
+    }
+    const FineVertex& f = fine(id);
     r.pos = f.pos;
     r.normal = f.normal;
     r.albedo = f.albedo;
@@ -700,11 +931,11 @@ struct TerrainLod::Impl {
     return r;
   }
 
-  // Vertex at (gi, gj) blended from the coarser surface (mid of a and b, or the centroid
-  // of a, b, c when c is given) by m.
-  VertexRef morphed(std::int64_t gi, std::int64_t gj, const VertexRef& a, const VertexRef& b, double m,
+  // Vertex at local (li, lj) blended from the coarser surface (mid of a and b, or the
+  // centroid of a, b, c when c is given) by m.
+  VertexRef morphed(const Tile& t, std::int64_t li, std::int64_t lj, const VertexRef& a, const VertexRef& b, double m,
                     const VertexRef* c = nullptr) {
-    VertexRef v = vref(gi, gj);
+    VertexRef v = vref(t, li, lj);
     if (v.key == a.key) return a;  // collapsed pole edge
     glm::dvec3 coarse = c ? radial_on_plane(v.pos, a.pos, b.pos, c->pos) : 0.5 * (a.pos + b.pos);
     v.fine_dev = static_cast<float>((1.0 - m) * glm::length(v.pos - coarse));
@@ -727,8 +958,7 @@ struct TerrainLod::Impl {
     TerrainVertex tv;
     tv.position = glm::vec3(v.pos - patch.origin_m);
     tv.normal = v.normal;
-    tv.uv = glm::vec2(static_cast<float>(static_cast<double>(v.gi) / nx),
-                      static_cast<float>(static_cast<double>(v.gj) / ny));
+    tv.uv = v.uv;
     tv.albedo = v.albedo;
     tv.elevation_m = v.elevation;
     tv.morph = v.morph;
@@ -764,7 +994,7 @@ struct TerrainLod::Impl {
     const int L = self.levels_;
     const Tile& t = tiles[tile];
     std::int64_t s = std::int64_t(1) << (L - k), hs = s / 2;
-    std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s, gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
+    const std::int64_t li0 = ix * s, lj0 = iy * s;  // tile-local lattice
     NodeData nd;
     nd.own = en.own;
     NodeGeom g;
@@ -783,14 +1013,14 @@ struct TerrainLod::Impl {
     pc = north ? (west ? 2 : 3) : (west ? 1 : 0);
     // At a pole the node is a triangle (two corners are the pole) and the diagonal would
     // leave a zero-area fan triangle while morphing: start from the centroid instead.
-    const bool north_pole = t.ty == 0 && iy == 0, south_pole = t.ty == self.layout_.tiles_y - 1 &&
-                                                                iy == (std::int64_t(1) << k) - 1;
+    const bool north_pole = t.cap < 0 && t.ty == 0 && iy == 0;
+    const bool south_pole = t.cap < 0 && t.ty == self.layout_.tiles_y - 1 && iy == (std::int64_t(1) << k) - 1;
     VertexRef C;
     if (north_pole || south_pole)
-      C = morphed(gi0 + hs, gj0 + hs, *corner[north_pole ? 2 : 0], *corner[north_pole ? 3 : 1],
+      C = morphed(t, li0 + hs, lj0 + hs, *corner[north_pole ? 2 : 0], *corner[north_pole ? 3 : 1],
                   k == 0 ? 1.0 : morph_of(f_parent), corner[north_pole ? 0 : 2]);
     else
-      C = morphed(gi0 + hs, gj0 + hs, *corner[pc], *corner[(pc + 2) & 3], k == 0 ? 1.0 : morph_of(f_parent));
+      C = morphed(t, li0 + hs, lj0 + hs, *corner[pc], *corner[(pc + 2) & 3], k == 0 ? 1.0 : morph_of(f_parent));
     // Edge midpoints: present if this node or the neighbour splits; morph by the smaller f.
     VertexRef M[4];
     bool has[4] = {false, false, false, false};
@@ -806,7 +1036,7 @@ struct TerrainLod::Impl {
       if (!en.split && !nsplit) continue;
       const VertexRef& A = *corner[ea[d]];
       const VertexRef& B = *corner[eb[d]];
-      M[d] = morphed(gi0 + hs + kDi[d] * hs, gj0 + hs + kDj[d] * hs, A, B, morph_of(std::min<double>(en.f, fq)));
+      M[d] = morphed(t, li0 + hs + kDi[d] * hs, lj0 + hs + kDj[d] * hs, A, B, morph_of(std::min<double>(en.f, fq)));
       has[d] = true;
     }
     if (en.split) {
@@ -861,24 +1091,25 @@ struct TerrainLod::Impl {
     const Tile& t = tiles[tile];
     int n = (1 << s_level) + 1;
     std::int64_t step = std::int64_t(1) << (L - s_level);
-    std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
     begin_patch(tile, 0, t.centre_dir * R);
     const TerrainPatch& patch = out->patches.back();
     std::vector<std::uint32_t> idx(static_cast<std::size_t>(n) * n);
     std::vector<std::uint64_t> keys(idx.size());
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
-        std::int64_t gi = gi0 + i * step, gj = gj0 + j * step;
+        const VId id = vid(t, i * step, j * step);
         VertexRef v;
-        v.key = vertex_key(gi, gj);
-        v.gi = gi;
-        v.gj = gj;
-        glm::dvec3 u = dir(gj <= 0 || gj >= ny ? 0 : gi, gj);
+        v.key = id.key;
+        glm::dvec3 u = vdir(id);
+        v.uv = t.cap < 0 ? glm::vec2(static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.tx) << L) + i * step) / nx),
+                                     static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.ty) << L) + j * step) / ny))
+                         : uv_of(u);
         v.pos = u * R;
         v.normal = glm::vec3(u);
-        float h = static_cast<float>(raw_height(gi, gj));
+        float h = static_cast<float>(raw_height(id));
         v.elevation = h;
-        v.albedo = self.albedo_->sample(lat_of(gj) * 180 / kPi, lon_of(gi) * 180 / kPi, h, 0.0);
+        double lat = std::asin(std::clamp(u.z, -1.0, 1.0)), lon = std::atan2(u.y, u.x);
+        v.albedo = self.albedo_->sample(lat * 180 / kPi, lon * 180 / kPi, h, 0.0);
         keys[static_cast<std::size_t>(j) * n + i] = v.key;
         idx[static_cast<std::size_t>(j) * n + i] = emit_vertex(v, patch);
       }
@@ -945,7 +1176,9 @@ void TerrainLod::set_settings(const LodSettings& lod) {
 }
 
 void TerrainLod::build_all_tiles(unsigned threads) {
-  parallel_for(impl_->tiles.size(), threads, [&](std::size_t i) { impl_->build_tile(impl_->tiles[i]); });
+  parallel_for(impl_->tiles.size(), threads, [&](std::size_t i) {
+    if (!impl_->tiles[i].replaced) impl_->build_tile(impl_->tiles[i]);
+  });
 }
 
 const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
@@ -1003,6 +1236,7 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   glm::dvec3 eye_dir = D > 0 ? m.eye / D : glm::dvec3(0, 0, 1);
   for (std::size_t i = 0; i < nt; ++i) {
     Tile& t = m.tiles[i];
+    if (t.replaced) continue;  // a pole row under a polar cap: never drawn
     bool vis = true;
     if (lod_.horizon_culling && D > m.occ_radius) {
       double gamma = std::acos(std::clamp(glm::dot(eye_dir, t.centre_dir), -1.0, 1.0));
@@ -1035,7 +1269,7 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
     auto t1 = Clock::now();
     const double c1 = cpu_ms();
     for (std::size_t i = 0; i < nt; ++i)
-      if (m.tile_vis[i]) m.emit_sphere(static_cast<int>(i), s);
+      if (m.tile_vis[i]) m.emit_sphere(static_cast<int>(i), std::max(1, s - m.tiles[i].size_off));
     stats_.mesh_ms = ms_since(t1);
     stats_.mesh_cpu_ms = cpu_ms() - c1;
   } else {
@@ -1052,9 +1286,8 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
     for (std::size_t i = 0; i < nt; ++i) {
       if (!m.tile_vis[i]) continue;
       const Tile& t = m.tiles[i];
-      std::int64_t gi0 = static_cast<std::int64_t>(t.tx) << L, gj0 = static_cast<std::int64_t>(t.ty) << L;
       std::int64_t s = std::int64_t(1) << L;
-      VertexRef c[4] = {m.vref(gi0, gj0), m.vref(gi0 + s, gj0), m.vref(gi0 + s, gj0 + s), m.vref(gi0, gj0 + s)};
+      VertexRef c[4] = {m.vref(t, 0, 0), m.vref(t, s, 0), m.vref(t, s, s), m.vref(t, 0, s)};
       const VertexRef* cp[4] = {&c[0], &c[1], &c[2], &c[3]};
       m.emit(static_cast<int>(i), 0, 0, 0, m.root(static_cast<int>(i)), cp, 1.0);
     }
@@ -1087,6 +1320,19 @@ int TerrainLod::leaf_level_at(double lat_deg, double lon_deg) const {
   int tx = static_cast<int>(gi >> L), ty = static_cast<int>(gj >> L);
   int tile = m.tile_index(tx, ty);
   std::int64_t li = gi - (static_cast<std::int64_t>(tx) << L), lj = gj - (static_cast<std::int64_t>(ty) << L);
+  if (m.tiles[tile].replaced) {  // under a polar cap: find the sub-tile and its lattice point
+    const double la = lat_deg * kPi / 180, lo = lon_deg * kPi / 180;
+    const glm::dvec3 d(std::cos(la) * std::cos(lo), std::cos(la) * std::sin(lo), std::sin(la));
+    int c = lat_deg > 0 ? 0 : 1, q = 0;
+    double t = 0, s = 0;
+    if (!m.caps.locate(c, d, q, t, s)) return -1;
+    const int n = m.caps.n;
+    int sa = std::min(n - 1, static_cast<int>(t * n)), sb = std::min(n - 1, static_cast<int>(s * n));
+    tile = m.cap_tile_index(c, q, sa, sb);
+    const double S = std::ldexp(1.0, L);
+    li = std::clamp<std::int64_t>(static_cast<std::int64_t>((t * n - sa) * S), 0, (std::int64_t(1) << L) - 1);
+    lj = std::clamp<std::int64_t>(static_cast<std::int64_t>((s * n - sb) * S), 0, (std::int64_t(1) << L) - 1);
+  }
   std::uint32_t i = m.roots[tile];
   for (int k = 0; k < L && i; ++k) {
     const NodeEntry& e = m.pool[i];

@@ -54,21 +54,28 @@ TEST(TerrainLod, NoCracksOnRealEarthData) {
   lod.horizon_culling = false;
   lod.min_node_size_m = 200;    // keep the closed surface small enough for a test
   TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, lod);
-  for (auto cam : {e.camera(46.55, 7.98, 500, 150, -10), e.camera(0, 0, 2e6, 0, -90)}) {
+  // The Alps, the globe, and two views over the polar caps: one where a cap's rim meets
+  // the lat/lon tiles, one over the spoke between two cap quads (lon 60 in the north).
+  for (auto cam : {e.camera(46.55, 7.98, 500, 150, -10), e.camera(0, 0, 2e6, 0, -90),
+                   e.camera(75.3, 10, 800, 0, -20), e.camera(-82, -60, 1500, 90, -15)}) {
     TerrainMesh m;
     tree.update(cam, m);
     ASSERT_FALSE(m.sphere_mode);
     ASSERT_GT(m.triangles(), 1000u);
     // Shared vertices are equal after morphing, across patches and tiles.
-    std::map<std::uint64_t, glm::dvec3> pos;
+    // Each instance is a float offset from its patch's origin: compare relative to the
+    // larger of the two offsets (float rounding), so a morph mismatch of any size shows.
+    std::map<std::uint64_t, std::pair<glm::dvec3, double>> pos;
     std::map<std::pair<std::uint64_t, std::uint64_t>, int> edges;
     double worst = 0;
     for (const auto& p : m.patches) {
       for (std::uint32_t v = 0; v < p.vertex_count; ++v) {
         std::uint64_t id = m.vertex_ids[p.first_vertex + v];
         glm::dvec3 w = world(m, p, v);
-        auto [it, fresh] = pos.emplace(id, w);
-        if (!fresh) worst = std::max(worst, glm::length(it->second - w) / std::max(1.0, glm::length(w - p.origin_m)));
+        double offset = glm::length(w - p.origin_m);
+        auto [it, fresh] = pos.emplace(id, std::make_pair(w, offset));
+        if (!fresh)
+          worst = std::max(worst, glm::length(it->second.first - w) / std::max({1.0, offset, it->second.second}));
       }
       for (std::uint32_t t = 0; t < p.index_count; t += 3) {
         std::uint64_t ids[3];
@@ -132,6 +139,8 @@ TEST(TerrainLod, PoleTilesAreValid) {
     const LodStats& st = tree.update(e.camera(lat, 30, 20e3, 0, -60), m);
     ASSERT_GT(st.triangles, 0);
     std::map<std::uint64_t, glm::dvec3> pole;
+    double min_angle = 180;
+    int polar = 0;
     for (const auto& p : m.patches)
       for (std::uint32_t t = 0; t < p.index_count; t += 3) {
         glm::dvec3 w[3];
@@ -146,6 +155,15 @@ TEST(TerrainLod, PoleTilesAreValid) {
         glm::dvec3 n = glm::cross(w[1] - w[0], w[2] - w[0]);
         ASSERT_GT(glm::length(n), 0.0) << "degenerate triangle";
         ASSERT_GT(glm::dot(n, w[0]), 0.0) << "triangle faces inwards";
+        // No slivers near the pole (the polar caps): every angle of a triangle poleward of
+        // 85 degrees stays above 10 degrees (lat/lon cells there reach 1:60 and less).
+        if (std::abs(w[0].z) / glm::length(w[0]) > std::sin(85.0 * 3.14159265358979 / 180)) {
+          for (int c = 0; c < 3; ++c) {
+            glm::dvec3 u = glm::normalize(w[(c + 1) % 3] - w[c]), v = glm::normalize(w[(c + 2) % 3] - w[c]);
+            min_angle = std::min(min_angle, std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)) * 180 / 3.14159265358979);
+          }
+          ++polar;
+        }
       }
     // The pole is one vertex: every instance has the same position.
     std::uint64_t pole_id = lat > 0 ? 0 : 0;
@@ -157,6 +175,9 @@ TEST(TerrainLod, PoleTilesAreValid) {
         if (std::abs(std::abs(w.z / r) - 1.0) < 1e-12) pole[m.vertex_ids[p.first_vertex + v]] = w;
       }
     EXPECT_LE(pole.size(), 1u);
+    EXPECT_GT(polar, 100) << "the view should cover the cap";
+    EXPECT_GT(min_angle, 10.0) << "sliver near the pole at lat " << lat;
+    std::printf("lat %.1f: %d triangles poleward of 85 deg, smallest angle %.1f deg\n", lat, polar, min_angle);
   }
 }
 

@@ -36,6 +36,10 @@ struct TileLayout {
   int tiles_x = 24, tiles_y = 12;
   int grid_log2 = 8;                 // 2^8 + 1 = 257 samples per tile side (default)
   std::vector<int> grid_log2_per_tile;  // optional, tiles_x * tiles_y entries, row 0 north
+  // The two pole rows are replaced by polar caps without slivers (three quads of
+  // (tiles_x / 6)^2 sub-tiles each, see docs/terrain.md) where the layout allows:
+  // tiles_x divisible by 6 and tiles_y >= 3. Their sub-tiles use the pole rows' grid size.
+  bool polar_caps = true;
   friend bool operator==(const TileLayout&, const TileLayout&) = default;
 };
 
