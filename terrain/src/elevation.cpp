@@ -43,9 +43,36 @@ Registration registration_from_string(const std::string& s) {
   throw Error("DEM registration '" + s + "' is not one of: node, cell");
 }
 
+void GeoGrid::isotropic_rows() {
+  // Poleward of 60 degrees a row's samples lie closer together (dlon cos(lat)) than the
+  // rows do (dlat): a box filter along the row, as wide as the row spacing, leaves the
+  // same resolution both ways. Without it the polar caps' square cells see column-to-
+  // column noise that the rows cannot resolve. Means (and so the pole values) are kept.
+  std::vector<double> prefix(static_cast<std::size_t>(width) + 1);
+  std::vector<float> row(static_cast<std::size_t>(width));
+  for (int j = 0; j < height; ++j) {
+    double c = std::cos((lat_first_deg + j * dlat_deg) * kPi / 180.0);
+    if (c >= 0.5) continue;
+    double cols = std::abs(dlat_deg) / (dlon_deg * std::max(c, 1e-9));
+    int half = static_cast<int>(std::min<double>(std::floor(0.5 * cols), (width - 1) / 2));
+    if (half < 1) continue;
+    float* r = &values_m[static_cast<std::size_t>(j) * width];
+    prefix[0] = 0;
+    for (int i = 0; i < width; ++i) prefix[i + 1] = prefix[i] + r[i];
+    const double total = prefix[width];
+    auto sum = [&](int a, int b) {  // r[a..b], indices wrapped, b - a < width
+      int wa = wrap(a, width), wb = wrap(b, width);
+      return wa <= wb ? prefix[wb + 1] - prefix[wa] : total - prefix[wa] + prefix[wb + 1];
+    };
+    for (int i = 0; i < width; ++i) row[i] = static_cast<float>(sum(i - half, i + half) / (2 * half + 1));
+    std::copy(row.begin(), row.end(), r);
+  }
+}
+
 void GeoGrid::finish() {
   if (width < 4 || height < 2 || values_m.size() != static_cast<std::size_t>(width) * height)
     throw Error("elevation grid " + size_str(width, height) + " is too small (need >= 4x2)");
+  isotropic_rows();
   auto [lo, hi] = std::minmax_element(values_m.begin(), values_m.end());
   min_m = *lo;
   max_m = *hi;

@@ -40,20 +40,22 @@ TEST(Elevation, EarthDataIsFoundAndNodeRegistered) {
 
 TEST(Elevation, PdsStartsAtZeroEastAndPngAtMinus180) {
   fs::path d = terrain_temp_dir("pds");
-  // 8 x 4 MEGDR-like image: value = column index * 100 (big-endian int16).
+  // 16 x 8 MEGDR-like image: value = column index * 100 (big-endian int16). (Rows
+  // poleward of 60 degrees are filtered along themselves; the equator's bicubic
+  // neighbourhood, rows at +-11.25 and +-33.75 degrees, is not.)
   std::vector<std::uint8_t> bytes;
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 8; ++i) {
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < 16; ++i) {
       std::int16_t v = static_cast<std::int16_t>(i * 100);
       bytes.push_back(static_cast<std::uint8_t>((v >> 8) & 0xff));
       bytes.push_back(static_cast<std::uint8_t>(v & 0xff));
     }
   std::ofstream(d / "t.img", std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   GeoGrid g = load_pds_img(d / "t.img");
-  // Column 0's centre is at 22.5 deg E (cell registered, 45 deg columns from 0 E).
-  EXPECT_NEAR(g.sample(0, 22.5), 0, 1e-9);
-  EXPECT_NEAR(g.sample(0, 22.5 + 45 * 3), 300, 1e-9);
-  EXPECT_NEAR(g.sample(0, -180 + 22.5), 400, 1e-9);  // 180 E = column 4
+  // Column 0's centre is at 11.25 deg E (cell registered, 22.5 deg columns from 0 E).
+  EXPECT_NEAR(g.sample(0, 11.25), 0, 1e-9);
+  EXPECT_NEAR(g.sample(0, 11.25 + 22.5 * 3), 300, 1e-9);
+  EXPECT_NEAR(g.sample(0, -180 + 11.25), 800, 1e-9);  // 180 E = column 8
   // Truncated: a clear error.
   bytes.resize(bytes.size() - 3);
   std::ofstream(d / "bad.img", std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -147,4 +149,43 @@ TEST(Elevation, EarthHasNightLightsAndSaysWhichDataItUsed) {
   EXPECT_GT(sahara.r, 3 * ocean.r);
   glm::vec3 lights = pt.night_lights->sample(40.7, -74.0, 0, 0), dark = pt.night_lights->sample(-40, -120, 0, 0);
   EXPECT_GT(lights.r + lights.g, dark.r + dark.g);  // New York vs the South Pacific
+}
+
+// Polar rows hold more samples than their latitude spacing resolves (dlon cos(lat) < dlat):
+// finish() box-filters them along the row to the row spacing, keeping each row's mean (and
+// so the pole value); rows within 60 degrees of the equator are untouched.
+TEST(Elevation, PolarRowsAreFilteredToTheRowSpacing) {
+  GeoGrid g;
+  g.width = 360;
+  g.height = 180;
+  g.lon_first_deg = -179.5;
+  g.lat_first_deg = 89.5;
+  g.dlon_deg = 1;
+  g.dlat_deg = -1;
+  g.values_m.resize(static_cast<std::size_t>(g.width) * g.height);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) g.values_m[static_cast<std::size_t>(j) * g.width + i] = (i % 2) ? 100.0f : -100.0f;
+  std::vector<float> before = g.values_m;
+  g.finish();
+  auto row_stats = [&](int j, double& mean, double& spread) {
+    double lo = 1e30, hi = -1e30, sum = 0;
+    for (int i = 0; i < g.width; ++i) {
+      double v = g.at(i, j);
+      lo = std::min(lo, v), hi = std::max(hi, v), sum += v;
+    }
+    mean = sum / g.width;
+    spread = hi - lo;
+  };
+  double mean, spread;
+  row_stats(90, mean, spread);  // the equator: untouched
+  EXPECT_EQ(spread, 200.0);
+  row_stats(20, mean, spread);  // 69.5 N: 2.9 columns per row spacing -> a 3-wide box
+  EXPECT_NEAR(mean, 0.0, 1e-3);
+  EXPECT_LT(spread, 70.0);
+  row_stats(0, mean, spread);  // 89.5 N: 115 columns per row spacing
+  EXPECT_NEAR(mean, 0.0, 1e-3);
+  EXPECT_LT(spread, 2.0);
+  EXPECT_NEAR(g.pole_first_m, 0.0, 1e-3);
+  for (int j = 31; j < 149; ++j)  // |lat| < 59.5: identical
+    for (int i = 0; i < g.width; ++i) ASSERT_EQ(g.at(i, j), before[static_cast<std::size_t>(j) * g.width + i]);
 }

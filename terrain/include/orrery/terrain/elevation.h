@@ -45,7 +45,10 @@ struct GeoGrid {
   // Same, with the derivatives per column and per row (metres per sample step).
   double sample(double lat_deg, double lon_deg, double& d_col, double& d_row) const;
   double spacing_deg() const { return dlon_deg; }
-  void finish();  // computes min/max and the pole values; call after filling values_m
+  // Call after filling values_m: filters the polar rows along themselves to the row
+  // spacing (isotropic resolution; see isotropic_rows), computes min/max and pole values.
+  void finish();
+  void isotropic_rows();
 };
 
 // Loaders. Every failure throws orrery::Error naming the file, what is wrong and the
