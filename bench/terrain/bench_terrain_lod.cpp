@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
   //   outside:  20 000 km -> 100 km, looking down;
   //   entering: 100 km -> 300 m above the Alps, pitching up towards the horizon;
   //   ground:   300 m above the ground at 300 m/s, turning 60 degrees;
-  //   pole:     a jump (the first frame is cold) to 3 km above 89.5 N, turning a full circle.
+  //   pole:     a jump (the first frame is cold) to 3 km above 89.5 N, turning a full circle;
+  //   south pole: the same over 89.5 S (Antarctica's ice sheet on Earth).
   const double seconds = frames / 60.0;
   const double R = pt.radius_m;
   auto ahead = [&](Key k, double dist_m, double heading_deg) {  // dist_m along heading_deg
@@ -70,7 +71,8 @@ int main(int argc, char** argv) {
     path = {{{"outside", 18, -134, 8e6, 0, -90}, {"", 18, -134, 80e3, 0, -90}},
             {{"entering", 18, -134, 80e3, 0, -30}, g},
             {g, g1},
-            {{"pole", 89.5, 0, 3000, 180, -10}, {"", 89.5, 0, 3000, 540, -10}}};
+            {{"pole", 89.5, 0, 3000, 180, -10}, {"", 89.5, 0, 3000, 540, -10}},
+            {{"south pole", -89.5, 0, 3000, 0, -10}, {"", -89.5, 0, 3000, 360, -10}}};
   } else {
     Key g{"ground (Alps)", 46.55, 7.98, 300, 150, -5};
     Key g1 = ahead(g, 300.0 * seconds, 180);
@@ -78,7 +80,8 @@ int main(int argc, char** argv) {
     path = {{{"outside", 46, 8, 2e7, 0, -90}, {"", 46, 8, 100e3, 0, -90}},
             {{"entering", 46, 8, 100e3, 0, -30}, g},
             {g, g1},
-            {{"pole", 89.5, 0, 3000, 180, -10}, {"", 89.5, 0, 3000, 540, -10}}};
+            {{"pole", 89.5, 0, 3000, 180, -10}, {"", 89.5, 0, 3000, 540, -10}},
+            {{"south pole", -89.5, 0, 3000, 0, -10}, {"", -89.5, 0, 3000, 360, -10}}};
   }
   TerrainMesh mesh;
   std::printf("\nCPU = this thread's CPU time (one core); wall includes time lost to other processes.\n"
@@ -87,7 +90,7 @@ int main(int argc, char** argv) {
   std::printf("| segment | frames | first frame LOD+cull CPU ms | LOD+cull CPU ms mean / max | LOD+cull wall ms mean | "
               "of which node creation wall ms mean | LOD+cull without creation wall ms mean / max | mesh CPU ms mean | LOD+cull+mesh CPU ms | triangles mean / max | patches | max error px |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  const char* only = std::getenv("BENCH_SEGMENT");  // 0..3: run that segment alone (profiling)
+  const char* only = std::getenv("BENCH_SEGMENT");  // 0..4: run that segment alone (profiling)
   for (std::size_t si = 0; si < path.size(); ++si) {
     if (only && std::atoi(only) != static_cast<int>(si)) continue;
     const Segment& seg = path[si];
