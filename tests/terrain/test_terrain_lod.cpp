@@ -366,3 +366,63 @@ TEST(TerrainLod, NodesPersistAcrossFrames) {
   tree.set_settings(lod);
   EXPECT_GT(tree.update(cam, m).nodes_created, 1000);
 }
+
+// The polar caps on other layouts: tiles_x / 6 sub-tiles a quad side (1, 2, 6), real Mars
+// data. The whole planet, unculled, is a closed surface without slivers near the poles;
+// a layout that cannot have caps (tiles_x not divisible by 6) keeps the lat/lon pole rows.
+TEST(TerrainLod, PolarCapsOnOtherLayouts) {
+  struct Case {
+    int tx, ty, grid;
+    bool caps;
+  };
+  for (const Case& c : {Case{6, 3, 4, true}, Case{12, 6, 4, true}, Case{36, 18, 3, true}, Case{16, 8, 3, false}}) {
+    DataPath dp;
+    TerrainSources src;
+    src.planet = "mars";
+    src.require_data = true;
+    PlanetTerrain pt = load_planet_terrain(src, {c.tx, c.ty}, dp);
+    TileLayout layout;
+    layout.tiles_x = c.tx;
+    layout.tiles_y = c.ty;
+    layout.grid_log2 = c.grid;
+    LodSettings lod;
+    lod.frustum_culling = lod.horizon_culling = false;
+    lod.min_node_size_m = 5000;
+    lod.pixel_error = 2.0;
+    TerrainLod tree(pt.height, pt.albedo, layout, lod);
+    for (double lat : {80.0, -84.0}) {
+      double g = pt.height->display_m(pt.height->height_m(lat, 30, 40));
+      LodCamera cam;
+      cam.position_m = geo::position_from_lat_lon_alt(geo::deg_to_rad(lat), geo::deg_to_rad(30), g + 20e3, pt.radius_m);
+      cam.orientation = geo::look_rotation(
+          geo::direction_from_heading_pitch(cam.position_m, 0.0, geo::deg_to_rad(-30)), glm::normalize(cam.position_m));
+      TerrainMesh m;
+      tree.update(cam, m);
+      ASSERT_FALSE(m.sphere_mode);
+      std::map<std::pair<std::uint64_t, std::uint64_t>, int> edges;
+      double min_angle = 180;
+      for (const auto& p : m.patches)
+        for (std::uint32_t t = 0; t < p.index_count; t += 3) {
+          std::uint64_t ids[3];
+          glm::dvec3 w[3];
+          for (int k = 0; k < 3; ++k) {
+            std::uint32_t li = m.indices[p.first_index + t + k];
+            ids[k] = m.vertex_ids[p.first_vertex + li];
+            w[k] = world(m, p, li);
+          }
+          for (int k = 0; k < 3; ++k) ++edges[{std::min(ids[k], ids[(k + 1) % 3]), std::max(ids[k], ids[(k + 1) % 3])}];
+          ASSERT_GT(glm::dot(glm::cross(w[1] - w[0], w[2] - w[0]), w[0]), 0.0) << "inward or degenerate triangle";
+          if (std::abs(w[0].z) / glm::length(w[0]) > std::sin(88.0 * 3.14159265358979 / 180))
+            for (int k = 0; k < 3; ++k) {
+              glm::dvec3 u = glm::normalize(w[(k + 1) % 3] - w[k]), v = glm::normalize(w[(k + 2) % 3] - w[k]);
+              min_angle = std::min(min_angle, std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)) * 180 / 3.14159265358979);
+            }
+        }
+      int open = 0;
+      for (const auto& [k, n] : edges) open += n != 2;
+      EXPECT_EQ(open, 0) << c.tx << "x" << c.ty << " at " << lat;
+      if (c.caps) EXPECT_GT(min_angle, 10.0) << c.tx << "x" << c.ty << " at " << lat;
+      else EXPECT_LT(min_angle, 5.0) << "without caps the pole rows are slivers";
+    }
+  }
+}
