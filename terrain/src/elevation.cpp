@@ -361,8 +361,8 @@ double HeightField::ruggedness_from(double lat_deg, double dc, double dr) const 
 }
 
 namespace {
-inline std::uint32_t hash3(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-  std::uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
+// The lattice hash is finish(i * K1 ^ (j + K) * K2 ^ c * K3); noise() shares the products.
+inline std::uint32_t hash_finish(std::uint32_t h) {
   h ^= h >> 15;
   h *= 0x2C1B3C6Du;
   h ^= h >> 12;
@@ -382,9 +382,13 @@ double HeightField::noise(int octave, double u, double v) const {
   iu %= period;  // wrapped once; iu + 1 wraps by comparison
   if (iu < 0) iu += period;
   const std::int64_t iu1 = iu + 1 == period ? 0 : iu + 1;
-  auto grad = [&](std::int64_t i, std::int64_t j, double dx, double dy) {
-    std::uint32_t h = hash3(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j),
-                            static_cast<std::uint32_t>(octave) * 131u + detail_.seed);
+  // The hash's three products, each computed once for the cell's two columns and rows.
+  const std::uint32_t a0 = static_cast<std::uint32_t>(iu) * 0x9E3779B1u, a1 = static_cast<std::uint32_t>(iu1) * 0x9E3779B1u;
+  const std::uint32_t b0 = (static_cast<std::uint32_t>(iv) + 0x7F4A7C15u) * 0x85EBCA77u;
+  const std::uint32_t b1 = (static_cast<std::uint32_t>(iv + 1) + 0x7F4A7C15u) * 0x85EBCA77u;
+  const std::uint32_t c = (static_cast<std::uint32_t>(octave) * 131u + detail_.seed) * 0xC2B2AE3Du;
+  auto grad = [&](std::uint32_t ab, double dx, double dy) {
+    std::uint32_t h = hash_finish(ab ^ c);
     // 16 unit gradients, no trigonometry per call.
     static const double g[16][2] = {
         {1, 0}, {0.92388, 0.38268}, {0.70711, 0.70711}, {0.38268, 0.92388}, {0, 1},
@@ -394,14 +398,15 @@ double HeightField::noise(int octave, double u, double v) const {
     const double* gv = g[h >> 28];
     return gv[0] * dx + gv[1] * dy;
   };
-  double n00 = grad(iu, iv, tu, tv), n10 = grad(iu1, iv, tu - 1, tv);
-  double n01 = grad(iu, iv + 1, tu, tv - 1), n11 = grad(iu1, iv + 1, tu - 1, tv - 1);
+  double n00 = grad(a0 ^ b0, tu, tv), n10 = grad(a1 ^ b0, tu - 1, tv);
+  double n01 = grad(a0 ^ b1, tu, tv - 1), n11 = grad(a1 ^ b1, tu - 1, tv - 1);
   double su = fade(tu), sv = fade(tv);
   double a = n00 + su * (n10 - n00), b = n01 + su * (n11 - n01);
   return 1.41 * (a + sv * (b - a));
 }
 
 double HeightField::detail_scale(double lat_deg) {
+  if (std::abs(lat_deg) <= 60.0) return 1.0;  // 2 cos(60 deg) = 1: no trigonometry
   return std::min(1.0, 2.0 * std::cos(std::min(std::abs(lat_deg), 90.0) * kPi / 180.0));
 }
 
