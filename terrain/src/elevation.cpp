@@ -28,8 +28,15 @@ inline void catmull_rom(double t, double w[4]) {
 }
 
 inline int wrap(int i, int n) {
+  if (i >= 0 && i < n) return i;  // the common case: no division
   i %= n;
   return i < 0 ? i + n : i;
+}
+// floor() without a libm call (the baseline x86-64 target has no round instruction);
+// exact for |x| < 2^62.
+inline double fast_floor(double x) {
+  double t = static_cast<double>(static_cast<std::int64_t>(x));
+  return t > x ? t - 1.0 : t;
 }
 
 std::string size_str(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
@@ -104,7 +111,7 @@ inline void catmull_rom_d(double t, double w[4]) {
 double GeoGrid::sample(double lat_deg, double lon_deg, double& d_col, double& d_row) const {
   double x = (lon_deg - lon_first_deg) / dlon_deg;
   double y = (lat_deg - lat_first_deg) / dlat_deg;
-  int x0 = static_cast<int>(std::floor(x));
+  int x0 = static_cast<int>(fast_floor(x));
   double fx = x - x0;
   double wx[4], dx[4];
   catmull_rom(fx, wx);
@@ -137,7 +144,7 @@ double GeoGrid::sample(double lat_deg, double lon_deg, double& d_col, double& d_
     d_row = span > 0.0 && t > 0.0 && t < 1.0 ? (pole - r) / span * (first ? -1.0 : 1.0) : 0.0;
     return r + t * (pole - r);
   }
-  int y0 = static_cast<int>(std::floor(y));
+  int y0 = static_cast<int>(fast_floor(y));
   double wy[4], dy[4];
   catmull_rom(y - y0, wy);
   catmull_rom_d(y - y0, dy);
@@ -376,11 +383,13 @@ inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 double HeightField::noise(int octave, double u, double v) const {
   // Gradient noise on the integer lattice, period tiles_x * 2^octave in u (longitude).
   const std::int64_t period = static_cast<std::int64_t>(lattice_.tiles_x) << octave;
-  double fu = std::floor(u), fv = std::floor(v);
+  double fu = fast_floor(u), fv = fast_floor(v);
   double tu = u - fu, tv = v - fv;
   auto iu = static_cast<std::int64_t>(fu), iv = static_cast<std::int64_t>(fv);
-  iu %= period;  // wrapped once; iu + 1 wraps by comparison
-  if (iu < 0) iu += period;
+  if (iu < 0 || iu >= period) {  // wrapped once (u is within one period but at the seam)
+    iu %= period;
+    if (iu < 0) iu += period;
+  }
   const std::int64_t iu1 = iu + 1 == period ? 0 : iu + 1;
   // The hash's three products, each computed once for the cell's two columns and rows.
   const std::uint32_t a0 = static_cast<std::uint32_t>(iu) * 0x9E3779B1u, a1 = static_cast<std::uint32_t>(iu1) * 0x9E3779B1u;
