@@ -380,9 +380,11 @@ inline std::uint32_t hash_finish(std::uint32_t h) {
 inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 }  // namespace
 
-double HeightField::noise(int octave, double u, double v) const {
-  // Gradient noise on the integer lattice, period tiles_x * 2^octave in u (longitude).
-  const std::int64_t period = static_cast<std::int64_t>(lattice_.tiles_x) << octave;
+namespace {
+// Gradient noise on the integer lattice, period tiles_x * 2^octave in u (longitude); inline
+// so that detail_m's octaves overlap in the pipeline.
+inline double gradient_noise(int octave, double u, double v, int tiles_x, std::uint32_t seed) {
+  const std::int64_t period = static_cast<std::int64_t>(tiles_x) << octave;
   double fu = fast_floor(u), fv = fast_floor(v);
   double tu = u - fu, tv = v - fv;
   auto iu = static_cast<std::int64_t>(fu), iv = static_cast<std::int64_t>(fv);
@@ -395,7 +397,7 @@ double HeightField::noise(int octave, double u, double v) const {
   const std::uint32_t a0 = static_cast<std::uint32_t>(iu) * 0x9E3779B1u, a1 = static_cast<std::uint32_t>(iu1) * 0x9E3779B1u;
   const std::uint32_t b0 = (static_cast<std::uint32_t>(iv) + 0x7F4A7C15u) * 0x85EBCA77u;
   const std::uint32_t b1 = (static_cast<std::uint32_t>(iv + 1) + 0x7F4A7C15u) * 0x85EBCA77u;
-  const std::uint32_t c = (static_cast<std::uint32_t>(octave) * 131u + detail_.seed) * 0xC2B2AE3Du;
+  const std::uint32_t c = (static_cast<std::uint32_t>(octave) * 131u + seed) * 0xC2B2AE3Du;
   auto grad = [&](std::uint32_t ab, double dx, double dy) {
     std::uint32_t h = hash_finish(ab ^ c);
     // 16 unit gradients, no trigonometry per call.
@@ -413,6 +415,11 @@ double HeightField::noise(int octave, double u, double v) const {
   double a = n00 + su * (n10 - n00), b = n01 + su * (n11 - n01);
   return 1.41 * (a + sv * (b - a));
 }
+}  // namespace
+
+double HeightField::noise(int octave, double u, double v) const {
+  return gradient_noise(octave, u, v, lattice_.tiles_x, detail_.seed);
+}
 
 double HeightField::detail_scale(double lat_deg) {
   if (std::abs(lat_deg) <= 60.0) return 1.0;  // 2 cos(60 deg) = 1: no trigonometry
@@ -424,7 +431,8 @@ double HeightField::detail_m(double u0, double v0, int from, int to) const {
   double h = 0;
   const int o0 = std::max(from, first_octave_);
   double s = std::ldexp(1.0, o0);
-  for (int o = o0; o <= to; ++o, s *= 2.0) h += octave_amplitude_m(o) * noise(o, u0 * s, v0 * s);
+  for (int o = o0; o <= to; ++o, s *= 2.0)
+    h += octave_amplitude_m(o) * gradient_noise(o, u0 * s, v0 * s, lattice_.tiles_x, detail_.seed);
   return h * detail_scale(90.0 - v0 * (180.0 / lattice_.tiles_y));
 }
 
