@@ -426,3 +426,44 @@ TEST(TerrainLod, PolarCapsOnOtherLayouts) {
     }
   }
 }
+
+// Geomorphing: refinement never pops. Descending and climbing (2.4 % of the altitude a frame),
+// every vertex that appears does so at (nearly) its coarse position, morph ~ 0, and every
+// vertex that goes away had morphed back to it first. Culling is off, so vertices come and
+// go only through refinement.
+TEST(TerrainLod, RefinementNeverPops) {
+  Earth& e = earth();
+  LodSettings lod;
+  lod.frustum_culling = lod.horizon_culling = false;
+  lod.min_node_size_m = 400;
+  lod.pixel_error = 2.0;
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, lod);
+  std::map<std::uint64_t, float> before;
+  int appeared = 0, vanished = 0;
+  float worst_in = 0, worst_out = 0;
+  for (int f = 0; f < 60; ++f) {  // down for 30 frames, then up again
+    LodCamera cam = e.camera(46.55, 7.98, 20e3 * std::pow(0.976, f < 30 ? f : 60 - f), 150, -20);
+    cam.viewport_width_px = 640;
+    cam.viewport_height_px = 360;
+    TerrainMesh m;
+    tree.update(cam, m);
+    std::map<std::uint64_t, float> now;
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      auto [it, fresh] = now.emplace(m.vertex_ids[v], m.vertices[v].morph);
+      if (!fresh) it->second = std::max(it->second, m.vertices[v].morph);
+    }
+    if (f > 0) {
+      for (const auto& [id, morph] : now)
+        if (!before.count(id)) ++appeared, worst_in = std::max(worst_in, morph);
+      for (const auto& [id, morph] : before)
+        if (!now.count(id)) ++vanished, worst_out = std::max(worst_out, morph);
+    }
+    before.swap(now);
+  }
+  EXPECT_GT(appeared, 100);  // the descent refines
+  EXPECT_GT(vanished, 100);  // the climb coarsens
+  EXPECT_LT(worst_in, 0.1f) << "a vertex appeared away from the surface drawn before it";
+  EXPECT_LT(worst_out, 0.1f) << "a vertex vanished before morphing back";
+  std::printf("%d vertices appeared (largest morph %.3f), %d vanished (largest morph %.3f)\n", appeared, worst_in,
+              vanished, worst_out);
+}
