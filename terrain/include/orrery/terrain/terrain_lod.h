@@ -17,6 +17,10 @@
 // clamp(2 (1 - f), 0, 1) of the node(s) that introduce it.
 // Culling: per tile a horizon test against the sphere below the lowest terrain (keeps
 // mountains that stick up over the horizon); per node the four frustum side planes.
+// Poles: the two pole rows are replaced by polar caps, three quads of sub-tiles each
+// (TileLayout::polar_caps), so no cell near a pole is a sliver.
+// The tree persists across frames (node bounds and errors are camera-independent);
+// LodStats says what each update had to create afresh.
 #include <cstdint>
 #include <memory>
 #include <string>
