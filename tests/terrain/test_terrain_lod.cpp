@@ -45,6 +45,36 @@ Earth& earth() {
 glm::dvec3 world(const TerrainMesh& m, const TerrainPatch& p, std::uint32_t local) {
   return p.origin_m + glm::dvec3(m.vertices[p.first_vertex + local].position);
 }
+// A closed surface's two crack checks: edges not shared by exactly two triangles
+// (T-junctions), and the largest position mismatch of one vertex between patches. Each
+// instance is a float offset from its patch's origin, so the mismatch is relative to the
+// larger of the two offsets (float rounding); a morph mismatch of any size shows.
+struct Closure {
+  int open_edges = 0;
+  double worst_mismatch = 0;
+};
+Closure closure(const TerrainMesh& m) {
+  Closure c;
+  std::map<std::uint64_t, std::pair<glm::dvec3, double>> pos;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, int> edges;
+  for (const auto& p : m.patches) {
+    for (std::uint32_t v = 0; v < p.vertex_count; ++v) {
+      glm::dvec3 w = world(m, p, v);
+      double offset = glm::length(w - p.origin_m);
+      auto [it, fresh] = pos.emplace(m.vertex_ids[p.first_vertex + v], std::make_pair(w, offset));
+      if (!fresh)
+        c.worst_mismatch = std::max(c.worst_mismatch, glm::length(it->second.first - w) /
+                                                          std::max({1.0, offset, it->second.second}));
+    }
+    for (std::uint32_t t = 0; t < p.index_count; t += 3) {
+      std::uint64_t ids[3];
+      for (int k = 0; k < 3; ++k) ids[k] = m.vertex_ids[p.first_vertex + m.indices[p.first_index + t + k]];
+      for (int k = 0; k < 3; ++k) ++edges[{std::min(ids[k], ids[(k + 1) % 3]), std::max(ids[k], ids[(k + 1) % 3])}];
+    }
+  }
+  for (const auto& [k, n] : edges) c.open_edges += n != 2;
+  return c;
+}
 }  // namespace
 
 TEST(TerrainLod, NoCracksOnRealEarthData) {
@@ -63,33 +93,9 @@ TEST(TerrainLod, NoCracksOnRealEarthData) {
     ASSERT_FALSE(m.sphere_mode);
     ASSERT_GT(m.triangles(), 1000u);
     // Shared vertices are equal after morphing, across patches and tiles.
-    // Each instance is a float offset from its patch's origin: compare relative to the
-    // larger of the two offsets (float rounding), so a morph mismatch of any size shows.
-    std::map<std::uint64_t, std::pair<glm::dvec3, double>> pos;
-    std::map<std::pair<std::uint64_t, std::uint64_t>, int> edges;
-    double worst = 0;
-    for (const auto& p : m.patches) {
-      for (std::uint32_t v = 0; v < p.vertex_count; ++v) {
-        std::uint64_t id = m.vertex_ids[p.first_vertex + v];
-        glm::dvec3 w = world(m, p, v);
-        double offset = glm::length(w - p.origin_m);
-        auto [it, fresh] = pos.emplace(id, std::make_pair(w, offset));
-        if (!fresh)
-          worst = std::max(worst, glm::length(it->second.first - w) / std::max({1.0, offset, it->second.second}));
-      }
-      for (std::uint32_t t = 0; t < p.index_count; t += 3) {
-        std::uint64_t ids[3];
-        for (int c = 0; c < 3; ++c) ids[c] = m.vertex_ids[p.first_vertex + m.indices[p.first_index + t + c]];
-        for (int c = 0; c < 3; ++c) {
-          auto a = ids[c], b = ids[(c + 1) % 3];
-          ++edges[{std::min(a, b), std::max(a, b)}];
-        }
-      }
-    }
-    EXPECT_LT(worst, 1e-6) << "same vertex differs between patches (relative to patch extent)";
-    int open = 0;
-    for (const auto& [k, n] : edges) open += n != 2;
-    EXPECT_EQ(open, 0) << "edges not shared by exactly two triangles (T-junctions = cracks)";
+    Closure c = closure(m);
+    EXPECT_LT(c.worst_mismatch, 1e-6) << "same vertex differs between patches (relative to its offset)";
+    EXPECT_EQ(c.open_edges, 0) << "edges not shared by exactly two triangles (T-junctions = cracks)";
   }
 }
 
@@ -399,18 +405,11 @@ TEST(TerrainLod, PolarCapsOnOtherLayouts) {
       TerrainMesh m;
       tree.update(cam, m);
       ASSERT_FALSE(m.sphere_mode);
-      std::map<std::pair<std::uint64_t, std::uint64_t>, int> edges;
       double min_angle = 180;
       for (const auto& p : m.patches)
         for (std::uint32_t t = 0; t < p.index_count; t += 3) {
-          std::uint64_t ids[3];
           glm::dvec3 w[3];
-          for (int k = 0; k < 3; ++k) {
-            std::uint32_t li = m.indices[p.first_index + t + k];
-            ids[k] = m.vertex_ids[p.first_vertex + li];
-            w[k] = world(m, p, li);
-          }
-          for (int k = 0; k < 3; ++k) ++edges[{std::min(ids[k], ids[(k + 1) % 3]), std::max(ids[k], ids[(k + 1) % 3])}];
+          for (int k = 0; k < 3; ++k) w[k] = world(m, p, m.indices[p.first_index + t + k]);
           ASSERT_GT(glm::dot(glm::cross(w[1] - w[0], w[2] - w[0]), w[0]), 0.0) << "inward or degenerate triangle";
           if (std::abs(w[0].z) / glm::length(w[0]) > std::sin(88.0 * 3.14159265358979 / 180))
             for (int k = 0; k < 3; ++k) {
@@ -418,9 +417,7 @@ TEST(TerrainLod, PolarCapsOnOtherLayouts) {
               min_angle = std::min(min_angle, std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)) * 180 / 3.14159265358979);
             }
         }
-      int open = 0;
-      for (const auto& [k, n] : edges) open += n != 2;
-      EXPECT_EQ(open, 0) << c.tx << "x" << c.ty << " at " << lat;
+      EXPECT_EQ(closure(m).open_edges, 0) << c.tx << "x" << c.ty << " at " << lat;
       if (c.caps) EXPECT_GT(min_angle, 10.0) << c.tx << "x" << c.ty << " at " << lat;
       else EXPECT_LT(min_angle, 5.0) << "without caps the pole rows are slivers";
     }
@@ -466,4 +463,27 @@ TEST(TerrainLod, RefinementNeverPops) {
   EXPECT_LT(worst_out, 0.1f) << "a vertex vanished before morphing back";
   std::printf("%d vertices appeared (largest morph %.3f), %d vanished (largest morph %.3f)\n", appeared, worst_in,
               vanished, worst_out);
+}
+
+// Tiles may have different grids (2^n + 1, n per tile): a checkerboard of 65^2 and 129^2
+// tiles on ETOPO5 still stitches into a closed surface without cracks.
+TEST(TerrainLod, MixedTileGridsStitch) {
+  Earth& e = earth();
+  TileLayout layout = e.layout;
+  layout.grid_log2_per_tile.resize(static_cast<std::size_t>(layout.tiles_x) * layout.tiles_y);
+  for (int ty = 0; ty < layout.tiles_y; ++ty)
+    for (int tx = 0; tx < layout.tiles_x; ++tx)
+      layout.grid_log2_per_tile[static_cast<std::size_t>(ty) * layout.tiles_x + tx] = (tx + ty) % 2 ? 6 : 7;
+  LodSettings lod;
+  lod.frustum_culling = lod.horizon_culling = false;
+  lod.min_node_size_m = 200;
+  TerrainLod tree(e.pt.height, e.pt.albedo, layout, lod);
+  for (auto cam : {e.camera(46.5, 15.0, 600, 90, -10), e.camera(76, 45, 2000, 0, -20)}) {  // a tile corner; a cap rim
+    TerrainMesh m;
+    tree.update(cam, m);
+    ASSERT_GT(m.triangles(), 1000u);
+    Closure c = closure(m);
+    EXPECT_EQ(c.open_edges, 0);
+    EXPECT_LT(c.worst_mismatch, 1e-6);
+  }
 }
