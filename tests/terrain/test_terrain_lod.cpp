@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "orrery/core/data_path.h"
+#include "orrery/core/error.h"
 #include "orrery/core/geo.h"
 #include "orrery/terrain/planet_terrain.h"
 #include "soft_raster.h"
@@ -486,4 +487,32 @@ TEST(TerrainLod, MixedTileGridsStitch) {
     EXPECT_EQ(c.open_edges, 0);
     EXPECT_LT(c.worst_mismatch, 1e-6);
   }
+}
+
+// Hard camera positions (demand 2): below the ground, at the planet's centre, exactly over
+// a pole, far out in space, and a non-finite position. Every update either gives a finite,
+// bounded mesh or a clear error; none hangs or emits NaN.
+TEST(TerrainLod, HardCameraPositionsStayFinite) {
+  Earth& e = earth();
+  TerrainLod tree(e.pt.height, e.pt.albedo, e.layout, {});
+  std::vector<LodCamera> cams;
+  cams.push_back(e.camera(46.55, 7.98, -500, 150, -10));  // 500 m under the Alps
+  cams.push_back(e.camera(89.999999, 0, 2, 0, -10));      // 2 m over the North Pole (sea)
+  cams.push_back(e.camera(-90, 0, 2, 0, 5));              // on the South Pole, looking up a bit
+  cams.push_back(e.camera(0, 0, 1e11, 0, -90));           // 100 million km out
+  LodCamera centre;
+  centre.position_m = glm::dvec3(0.0);
+  cams.push_back(centre);
+  for (const LodCamera& cam : cams) {
+    TerrainMesh m;
+    const LodStats& st = tree.update(cam, m);
+    EXPECT_TRUE(std::isfinite(st.max_pixel_error));
+    EXPECT_LT(m.triangles(), 2000000u);
+    for (const auto& v : m.vertices)
+      ASSERT_TRUE(std::isfinite(v.position.x + v.position.y + v.position.z + v.normal.x + v.morph));
+  }
+  LodCamera bad;
+  bad.position_m = glm::dvec3(std::nan(""), 0, 0);
+  TerrainMesh m;
+  EXPECT_THROW(tree.update(bad, m), Error);
 }
