@@ -662,13 +662,44 @@ struct TerrainLod::Impl {
   }
 
   // --- the node tree ----------------------------------------------------------------
-  void reset_nodes() {
-    pool.clear();
-    std::fill(roots.begin(), roots.end(), 0u);
+  // Copies the nodes the last update used, and the children of those (one level more),
+  // into a fresh pool in traversal order, and drops the rest (recreated if reached again).
+  // Two uses: the selection then walks memory forwards instead of jumping between blocks
+  // allocated in creation order, and the pool stays bounded without a cold rebuild.
+  void rebuild_pool() {
+    const std::uint32_t hot = frame - 1;  // the previous update's stamp
+    NodePool fresh;
+    auto copy_children = [&](auto&& self_fn, std::uint32_t i) -> void {
+      const std::uint32_t from = fresh[i].children;
+      if (!from) return;
+      const std::uint32_t to = fresh.allocate_block();
+      const bool used = pool[from].stamp == hot;
+      for (int q = 0; q < 4; ++q) {
+        fresh[to + q] = pool[from + q];
+        if (!used) fresh[to + q].children = 0;  // one level below the used nodes
+      }
+      fresh[i].children = to;
+      if (used)
+        for (std::uint32_t q = 0; q < 4; ++q) self_fn(self_fn, to + q);
+    };
+    for (std::uint32_t& r : roots) {
+      if (!r || pool[r].stamp != hot) {
+        r = 0;
+        continue;
+      }
+      const std::uint32_t to = fresh.allocate_block();
+      fresh[to] = pool[r];
+      r = to;
+      copy_children(copy_children, to);
+    }
+    std::swap(pool, fresh);
+    created_since_rebuild = 0;
   }
+  std::int64_t created_since_rebuild = 0;
   // Fills a node's camera-independent part.
   void init_node(NodeEntry& e, int tile, int k, std::int64_t ix, std::int64_t iy) {
     ++self.stats_.nodes_created;
+    ++created_since_rebuild;
     NodeData nd = node_data(tile, k, ix, iy);
     NodeGeom g = geom(tile, k, ix, iy, nd);
     glm::dvec3 c = g.centre - tiles[tile].origin;
@@ -1151,6 +1182,8 @@ TerrainLod::TerrainLod(std::shared_ptr<const HeightField> height,
 TerrainLod::~TerrainLod() = default;
 
 void TerrainLod::set_settings(const LodSettings& lod) {
+  if (lod.reorder_frames < 0)
+    throw Error("terrain reorder_frames = " + std::to_string(lod.reorder_frames) + " must be >= 0 (0: off)");
   if (!(lod.pixel_error > 0.0 && lod.pixel_error <= 1000.0))
     throw Error("terrain pixel error " + std::to_string(lod.pixel_error) + " px is outside (0, 1000]");
   if (!(lod.min_resolution > 2.0 && lod.min_resolution <= 1000.0))
@@ -1190,8 +1223,14 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainMesh& out) {
   if (m.cache.size() > (std::size_t(1) << 20)) m.cache.clear();  // bounded memory (~70 MB)
   if (m.heights.size() > (std::size_t(1) << 20)) m.heights.clear();
   // Nodes persist across frames (their bounds and errors do not depend on the camera);
-  // the tree is bounded like the caches (~80 MB).
-  if (m.pool.size() > (std::size_t(1) << 20)) m.reset_nodes();
+  // the tree is bounded like the caches (~50 MB), and every few frames of new nodes it is
+  // re-laid in traversal order (rebuild_pool).
+  if (m.frame > 1 && (m.pool.size() > (std::size_t(1) << 20) ||
+                      (lod_.reorder_frames > 0 && m.frame % static_cast<std::uint32_t>(lod_.reorder_frames) == 0 &&
+                       m.created_since_rebuild > 1000))) {
+    m.rebuild_pool();
+    stats_.pool_rebuilt = true;
+  }
   m.patch_index.clear();
   m.worklist.clear();
   m.patch_id = 0;

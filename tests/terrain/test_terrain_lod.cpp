@@ -516,3 +516,28 @@ TEST(TerrainLod, HardCameraPositionsStayFinite) {
   TerrainMesh m;
   EXPECT_THROW(tree.update(bad, m), Error);
 }
+
+// Re-laying the node tree in traversal order (and dropping nodes no longer used) changes
+// where nodes live, not what the selection draws: the same path with a re-lay every other
+// frame and without any gives identical meshes.
+TEST(TerrainLod, ReorderingTheTreeKeepsTheSelection) {
+  Earth& e = earth();
+  LodSettings often, never;
+  often.reorder_frames = 2;
+  never.reorder_frames = 0;
+  TerrainLod a(e.pt.height, e.pt.albedo, e.layout, often), b(e.pt.height, e.pt.albedo, e.layout, never);
+  int rebuilt = 0;
+  for (int f = 0; f < 12; ++f) {
+    LodCamera cam = e.camera(46.55 - 0.01 * f, 7.98, 30e3 * std::pow(0.7, f), 150 + 5 * f, -20);
+    cam.viewport_width_px = 640;
+    cam.viewport_height_px = 360;
+    TerrainMesh ma, mb;
+    rebuilt += a.update(cam, ma).pool_rebuilt;
+    b.update(cam, mb);
+    ASSERT_EQ(ma.triangles(), mb.triangles()) << "frame " << f;
+    ASSERT_EQ(ma.vertex_ids, mb.vertex_ids) << "frame " << f;
+    for (std::size_t v = 0; v < ma.vertices.size(); ++v)
+      ASSERT_EQ(ma.vertices[v].position, mb.vertices[v].position) << "frame " << f << " vertex " << v;
+  }
+  EXPECT_GT(rebuilt, 0);
+}

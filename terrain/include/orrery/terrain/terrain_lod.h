@@ -55,6 +55,10 @@ struct LodSettings {
   bool frustum_culling = true;
   bool horizon_culling = true;
   double patch_min_radius_m = 200.0;  // patch size vs precision (see terrain_mesh.h)
+  // Every this many frames, if more than 1000 nodes were created since, the node tree is
+  // re-laid in traversal order for cache locality (0: only when it outgrows its bound).
+  // The selection is the same either way.
+  int reorder_frames = 30;
   friend bool operator==(const LodSettings&, const LodSettings&) = default;
 };
 
@@ -81,6 +85,7 @@ struct LodStats {
   // bounds and measured errors the first time the tree reaches them (the lazy form of the
   // paper's precomputed d2; it falls to 0 over ground the tree has seen).
   double create_ms = 0.0;
+  bool pool_rebuilt = false;  // this update re-laid the node tree (see LodSettings)
   bool sphere_mode = false;
   std::int64_t leaves_per_level[24] = {};
 };
