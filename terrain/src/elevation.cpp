@@ -32,6 +32,8 @@ inline int wrap(int i, int n) {
   i %= n;
   return i < 0 ? i + n : i;
 }
+// 2^k without a libm call (ldexp is one), exact for |k| < 1023.
+inline double pow2(int k) { return std::bit_cast<double>(static_cast<std::uint64_t>(1023 + k) << 52); }
 // floor() without a libm call (the baseline x86-64 target has no round instruction);
 // exact for |x| < 2^62.
 inline double fast_floor(double x) {
@@ -79,6 +81,8 @@ void GeoGrid::isotropic_rows() {
 void GeoGrid::finish() {
   if (width < 4 || height < 2 || values_m.size() != static_cast<std::size_t>(width) * height)
     throw Error("elevation grid " + size_str(width, height) + " is too small (need >= 4x2)");
+  inv_dlon = 1.0 / dlon_deg;
+  inv_dlat = 1.0 / dlat_deg;
   isotropic_rows();
   auto [lo, hi] = std::minmax_element(values_m.begin(), values_m.end());
   min_m = *lo;
@@ -109,8 +113,8 @@ inline void catmull_rom_d(double t, double w[4]) {
 }  // namespace
 
 double GeoGrid::sample(double lat_deg, double lon_deg, double& d_col, double& d_row) const {
-  double x = (lon_deg - lon_first_deg) / dlon_deg;
-  double y = (lat_deg - lat_first_deg) / dlat_deg;
+  double x = (lon_deg - lon_first_deg) * inv_dlon;  // finish() set the inverses
+  double y = (lat_deg - lat_first_deg) * inv_dlat;
   int x0 = static_cast<int>(fast_floor(x));
   double fx = x - x0;
   double wx[4], dx[4];
@@ -324,6 +328,8 @@ HeightField::HeightField(std::shared_ptr<const GeoGrid> grid, double radius_m, b
   first_octave_ = 0;
   while (node_size_m(first_octave_) > 2.0 * spacing_m && first_octave_ < 40) ++first_octave_;
   if (grid_) {
+    inv_col_m_ = 1.0 / (grid_->dlon_deg * kPi / 180.0 * radius_m_);
+    inv_row_m_ = 1.0 / (std::abs(grid_->dlat_deg) * kPi / 180.0 * radius_m_);
     min_m_ = grid_->min_m;
     max_m_ = grid_->max_m;
   } else {
@@ -361,10 +367,13 @@ double HeightField::ruggedness(double lat_deg, double lon_deg) const {
 }
 
 double HeightField::ruggedness_from(double lat_deg, double dc, double dr) const {
-  double m_per_deg = kPi / 180.0 * radius_m_;
-  double ge = dc / (grid_->dlon_deg * m_per_deg * std::max(std::cos(lat_deg * kPi / 180.0), 0.05));
-  double gn = dr / (std::abs(grid_->dlat_deg) * m_per_deg);
-  return std::clamp(std::sqrt(ge * ge + gn * gn) / kRuggedSlope, kRuggedMin, kRuggedMax);
+  // Slopes from the per-sample derivatives (the metres a sample step spans precomputed).
+  // The points a node samples come row by row: remember the last row's cosine.
+  thread_local double last_lat = 1000.0, last_inv_cos = 1.0;
+  if (lat_deg != last_lat) last_lat = lat_deg, last_inv_cos = 1.0 / std::max(std::cos(lat_deg * kPi / 180.0), 0.05);
+  double ge = dc * inv_col_m_ * last_inv_cos;
+  double gn = dr * inv_row_m_;
+  return std::clamp(std::sqrt(ge * ge + gn * gn) * (1.0 / kRuggedSlope), kRuggedMin, kRuggedMax);
 }
 
 namespace {
@@ -427,12 +436,14 @@ double HeightField::detail_scale(double lat_deg) {
 }
 
 double HeightField::detail_m(double u0, double v0, int from, int to) const {
-  if (to < std::max(from, first_octave_)) return 0.0;
+  if (!detail_.enabled || to < std::max(from, first_octave_)) return 0.0;
   double h = 0;
   const int o0 = std::max(from, first_octave_);
-  double s = std::ldexp(1.0, o0);
-  for (int o = o0; o <= to; ++o, s *= 2.0)
-    h += octave_amplitude_m(o) * gradient_noise(o, u0 * s, v0 * s, lattice_.tiles_x, detail_.seed);
+  double s = pow2(o0);
+  for (int o = o0; o <= to; ++o, s *= 2.0) {
+    const double amp = o < kAmplitudeTable ? amplitude_[o] : detail_.roughness * node_size_m(o);
+    h += amp * gradient_noise(o, u0 * s, v0 * s, lattice_.tiles_x, detail_.seed);
+  }
   return h * detail_scale(90.0 - v0 * (180.0 / lattice_.tiles_y));
 }
 
@@ -473,7 +484,7 @@ double HeightField::height_at_lattice(std::int64_t gi, std::int64_t gj, int leve
   int tz = std::min(gi ? std::countr_zero(static_cast<std::uint64_t>(gi)) : 64,
                     gj ? std::countr_zero(static_cast<std::uint64_t>(gj)) : 64);
   int birth = levels - tz - 1;  // level of the node this point is the centre/midpoint of
-  double scale = std::ldexp(1.0, -levels);
+  double scale = pow2(-levels);
   double u0 = static_cast<double>(gi) * scale, v0 = static_cast<double>(gj) * scale;
   double lat = 90.0 - v0 * (180.0 / lattice_.tiles_y);
   double lon = -180.0 + u0 * (360.0 / lattice_.tiles_x);

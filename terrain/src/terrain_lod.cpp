@@ -38,6 +38,7 @@ inline double morph_of(double f) { return std::clamp(2.0 * (1.0 - f), 0.0, 1.0);
 // own deviation plus part of its parents' (its coarse position is their displayed
 // midpoint), and that hold-back, measured, reaches ~1.3x the nodes' own error bound.
 constexpr double kMorphMargin = 0.65;
+constexpr int kRelayKeep = 2;  // levels of unused nodes a re-lay keeps below the used ones
 }  // namespace
 
 struct NodeData {
@@ -171,7 +172,12 @@ struct TerrainLod::Impl {
   detail::FlatMap<FineVertex> cache{1 << 16};
   detail::FlatMap<float> heights{1 << 14};  // node-centre heights for the selection
   detail::FlatMap<std::uint64_t> patch_index{1 << 12};  // key -> (patch << 32) | index
-  std::vector<std::uint64_t> worklist;  // split nodes (keys), for the balance pass
+  struct Split {
+    std::uint64_t key;    // a split node
+    std::uint32_t grand;  // its grandparent's index (0: unknown), where the balance pass
+                          // starts looking for the neighbours' parents
+  };
+  std::vector<Split> worklist;  // for the balance pass
   std::uint32_t frame = 0;
   // Per-update camera state.
   glm::dvec3 eye{0.0};
@@ -195,9 +201,18 @@ struct TerrainLod::Impl {
     return (static_cast<std::uint64_t>(tile) << 47) | (static_cast<std::uint64_t>(k) << 42) |
            (static_cast<std::uint64_t>(iy) << 21) | static_cast<std::uint64_t>(ix);
   }
+  // gi wrapped into [0, nx) (no division in the common case: one period out at most).
+  std::int64_t wrap_gi(std::int64_t gi) const {
+    if (gi >= nx) gi -= nx;
+    else if (gi < 0) gi += nx;
+    if (gi < 0 || gi >= nx) {
+      gi %= nx;
+      if (gi < 0) gi += nx;
+    }
+    return gi;
+  }
   std::uint64_t vertex_key(std::int64_t gi, std::int64_t gj) const {
-    gi %= nx;
-    if (gi < 0) gi += nx;
+    gi = wrap_gi(gi);
     if (gj <= 0) return 0;  // north pole
     if (gj >= ny) return static_cast<std::uint64_t>(ny) * nx;  // south pole
     return static_cast<std::uint64_t>(gj) * nx + gi;
@@ -558,11 +573,16 @@ struct TerrainLod::Impl {
     if (t.cap < 0) {
       const std::int64_t gi0 = (static_cast<std::int64_t>(t.tx) << L) + ix * s;
       const std::int64_t gj0 = (static_cast<std::int64_t>(t.ty) << L) + iy * s;
+      // The first row's and column's angles, then steps by angle addition (two sincos
+      // instead of ten; the stencil only measures errors, 1e-16 relative is plenty).
       double clat[5], slat[5], clon[5], slon[5];
-      for (int j = 0; j < 5; ++j) {
-        double la = lat_of(gj0 + j * q), lo = lon_of(gi0 + j * q);
-        clat[j] = std::cos(la), slat[j] = std::sin(la);
-        clon[j] = std::cos(lo), slon[j] = std::sin(lo);
+      const double dla = -static_cast<double>(q) * step_lat_rad, dlo = static_cast<double>(q) * step_lon_rad;
+      const double cdla = std::cos(dla), sdla = std::sin(dla), cdlo = std::cos(dlo), sdlo = std::sin(dlo);
+      clat[0] = std::cos(lat_of(gj0)), slat[0] = std::sin(lat_of(gj0));
+      clon[0] = std::cos(lon_of(gi0)), slon[0] = std::sin(lon_of(gi0));
+      for (int j = 1; j < 5; ++j) {
+        clat[j] = clat[j - 1] * cdla - slat[j - 1] * sdla, slat[j] = slat[j - 1] * cdla + clat[j - 1] * sdla;
+        clon[j] = clon[j - 1] * cdlo - slon[j - 1] * sdlo, slon[j] = slon[j - 1] * cdlo + clon[j - 1] * sdlo;
       }
       for (int j = 0; j < 5; ++j)
         for (int i = 0; i < 5; ++i) {
@@ -662,25 +682,26 @@ struct TerrainLod::Impl {
   }
 
   // --- the node tree ----------------------------------------------------------------
-  // Copies the nodes the last update used, and the children of those (one level more),
+  // Copies the nodes the last update used, and two levels of unused nodes below them,
   // into a fresh pool in traversal order, and drops the rest (recreated if reached again).
   // Two uses: the selection then walks memory forwards instead of jumping between blocks
   // allocated in creation order, and the pool stays bounded without a cold rebuild.
   void rebuild_pool() {
     const std::uint32_t hot = frame - 1;  // the previous update's stamp
     NodePool fresh;
-    auto copy_children = [&](auto&& self_fn, std::uint32_t i) -> void {
+    // keep: levels still copied below the last used node (kRelayKeep below a used one).
+    auto copy_children = [&](auto&& self_fn, std::uint32_t i, int keep) -> void {
       const std::uint32_t from = fresh[i].children;
       if (!from) return;
+      if (keep == 0) {
+        fresh[i].children = 0;
+        return;
+      }
       const std::uint32_t to = fresh.allocate_block();
       const bool used = pool[from].stamp == hot;
-      for (int q = 0; q < 4; ++q) {
-        fresh[to + q] = pool[from + q];
-        if (!used) fresh[to + q].children = 0;  // one level below the used nodes
-      }
+      for (int q = 0; q < 4; ++q) fresh[to + q] = pool[from + q];
       fresh[i].children = to;
-      if (used)
-        for (std::uint32_t q = 0; q < 4; ++q) self_fn(self_fn, to + q);
+      for (std::uint32_t q = 0; q < 4; ++q) self_fn(self_fn, to + q, used ? kRelayKeep : keep - 1);
     };
     for (std::uint32_t& r : roots) {
       if (!r || pool[r].stamp != hot) {
@@ -690,7 +711,7 @@ struct TerrainLod::Impl {
       const std::uint32_t to = fresh.allocate_block();
       fresh[to] = pool[r];
       r = to;
-      copy_children(copy_children, to);
+      copy_children(copy_children, to, kRelayKeep);
     }
     std::swap(pool, fresh);
     created_since_rebuild = 0;
@@ -753,7 +774,9 @@ struct TerrainLod::Impl {
       double l = std::max(glm::length(rel) - static_cast<double>(e.radius), 1e-3);
       e.stamp = frame;
       e.l = static_cast<float>(l);
-      e.f = static_cast<float>(l / std::max(Cc * e.eps, C * static_cast<double>(e.d)));
+      // f's value matters below 1 (split, morph); a leaf's f >= 1 is kept as 1, no division.
+      const double thr = std::max(Cc * e.eps, C * static_cast<double>(e.d));
+      e.f = l < thr ? static_cast<float>(l / thr) : 1.0f;
       e.culled = frustum_culled(rel, e.radius);
       e.split = 0;
       e.visited = 0;
@@ -763,7 +786,8 @@ struct TerrainLod::Impl {
   }
 
   // --- selection --------------------------------------------------------------------
-  void select(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i) {
+  void select(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i, std::uint32_t parent = 0,
+              std::uint32_t grand = 0) {
     NodeEntry& e = use(i, tile);
     e.visited = 1;
     ++self.stats_.nodes_visited;
@@ -774,15 +798,16 @@ struct TerrainLod::Impl {
     if (e.f >= 1.0f || k + 1 >= self.levels_) return;
     e.split = 1;
     ++self.stats_.nodes_refined;
-    worklist.push_back(node_key(tile, k, ix, iy));
+    worklist.push_back({node_key(tile, k, ix, iy), grand});
     for (int c = 0; c < 4; ++c) {
       std::uint32_t ci = child(i, tile, k, ix, iy, c);
-      select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1), ci);
+      select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1), ci, i, parent);
     }
   }
 
-  void force_split(int tile, int k, std::int64_t ix, std::int64_t iy) {
-    std::uint32_t i = find(tile, k, ix, iy);
+  // Splits node (tile, k, ix, iy) and its ancestors; k0/i0: a known ancestor to search from.
+  void force_split(int tile, int k, std::int64_t ix, std::int64_t iy, int k0 = 0, std::uint32_t i0 = 0) {
+    std::uint32_t i = find(tile, k, ix, iy, k0, i0);
     NodeEntry& e = use(i, tile);
     if (e.split) return;
     e.split = 1;
@@ -790,7 +815,7 @@ struct TerrainLod::Impl {
     ++self.stats_.nodes_refined;
     const bool culled = e.culled;
     if (k > 0) force_split(tile, k - 1, ix >> 1, iy >> 1);
-    worklist.push_back(node_key(tile, k, ix, iy));
+    worklist.push_back({node_key(tile, k, ix, iy), 0});
     // The new children are selected like any node: one whose own f asks for more detail
     // refines further (else it would be drawn coarser than tau allows).
     for (int c = 0; c < 4; ++c) {
@@ -803,7 +828,8 @@ struct TerrainLod::Impl {
     // Every split node's same-level neighbours must exist (their parents split). Two of
     // them are its siblings, whose parent is split already: only the other two are checked.
     for (std::size_t w = 0; w < worklist.size(); ++w) {
-      std::uint64_t key = worklist[w];
+      const std::uint64_t key = worklist[w].key;
+      const std::uint32_t grand = worklist[w].grand;
       int tile = static_cast<int>(key >> 47), k = static_cast<int>((key >> 42) & 31);
       std::int64_t iy = static_cast<std::int64_t>((key >> 21) & 0x1FFFFF), ix = static_cast<std::int64_t>(key & 0x1FFFFF);
       if (k == 0) continue;
@@ -813,7 +839,10 @@ struct TerrainLod::Impl {
         std::int64_t nix, niy;
         if (!neighbour(tile, k, ix, iy, d, nt, nix, niy)) continue;
         if (!tile_vis[nt]) continue;  // wholly behind the horizon: never drawn
-        force_split(nt, k - 1, nix >> 1, niy >> 1);
+        // The neighbour's parent is usually our parent's sibling: search from the grandparent.
+        const bool near = grand && nt == tile && k >= 2 && (nix >> 2) == (ix >> 2) && (niy >> 2) == (iy >> 2);
+        if (near) force_split(nt, k - 1, nix >> 1, niy >> 1, k - 2, grand);
+        else force_split(nt, k - 1, nix >> 1, niy >> 1);
       }
     }
   }
@@ -834,8 +863,7 @@ struct TerrainLod::Impl {
   double raw_height(std::int64_t gi, std::int64_t gj) {
     const int L = self.levels_;
     gj = std::clamp<std::int64_t>(gj, 0, ny);
-    gi %= nx;
-    if (gi < 0) gi += nx;
+    gi = wrap_gi(gi);
     int tx = static_cast<int>(gi >> L), ty = static_cast<int>(std::min<std::int64_t>(gj >> L, self.layout_.tiles_y - 1));
     const Tile& t = tiles[tile_index(tx, ty)];
     std::int64_t li = gi - (static_cast<std::int64_t>(tx) << L), lj = gj - (static_cast<std::int64_t>(ty) << L);

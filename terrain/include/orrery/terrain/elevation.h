@@ -38,6 +38,7 @@ struct GeoGrid {
   std::vector<float> values_m;    // row-major, row 0 first
   float min_m = 0, max_m = 0;
   double pole_first_m = 0, pole_last_m = 0;  // means of the first and last rows
+  double inv_dlon = 1.0, inv_dlat = -1.0;    // 1 / the steps (set by finish())
 
   float at(int i, int j) const { return values_m[static_cast<std::size_t>(j) * width + i]; }
   // Bicubic sample at (lat, lon) in degrees; any lon, lat in [-90, 90].
@@ -138,6 +139,8 @@ class HeightField {
   int first_octave_ = 0;
   static constexpr int kAmplitudeTable = 48;
   double amplitude_[kAmplitudeTable] = {};  // roughness * node_size_m(o), no ldexp per sample
+  double inv_col_m_ = 0, inv_row_m_ = 0;      // 1 / metres between the grid's columns (at the
+                                              // equator) and rows
   float min_m_ = 0, max_m_ = 0;
 };
 
