@@ -763,12 +763,6 @@ struct TerrainLod::Impl {
   // A node ready for this frame: its camera-dependent part refreshed on first use.
   NodeEntry& use(std::uint32_t i, int tile) {
     NodeEntry& e = pool[i];
-    if (e.children) {  // the children are likely next: start loading their 192 bytes now
-      const char* c = reinterpret_cast<const char*>(&pool[e.children]);
-      __builtin_prefetch(c);
-      __builtin_prefetch(c + 64);
-      __builtin_prefetch(c + 128);
-    }
     if (e.stamp != frame) {
       glm::dvec3 rel = tile_eye[tile] + glm::dvec3(e.centre);
       double l = std::max(glm::length(rel) - static_cast<double>(e.radius), 1e-3);
@@ -781,6 +775,11 @@ struct TerrainLod::Impl {
       e.split = 0;
       e.visited = 0;
       e.leaf = 0;
+      if (e.children && l < thr && !e.culled) {  // it splits: its children are next
+        const char* c = reinterpret_cast<const char*>(&pool[e.children]);
+        __builtin_prefetch(c + 64);
+        __builtin_prefetch(c + 128);
+      }
     }
     return e;
   }
