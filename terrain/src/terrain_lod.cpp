@@ -650,10 +650,17 @@ struct TerrainLod::Impl {
     return g.l / std::max(Cc * nd.eps, C * g.d);
   }
 
-  bool frustum_culled(const glm::dvec3& rel, double radius) const {
+  // Outside a side plane: culled. `inside` (if given) says whether the sphere is wholly
+  // inside all four, so that the node's children need no test.
+  bool frustum_culled(const glm::dvec3& rel, double radius, bool* inside = nullptr) const {
     if (!self.lod_.frustum_culling) return false;
-    for (const auto& pl : planes)
-      if (glm::dot(pl, rel) < -radius) return true;
+    bool in = true;
+    for (const auto& pl : planes) {
+      double s = glm::dot(pl, rel);
+      if (s < -radius) return true;
+      in = in && s > radius;
+    }
+    if (inside) *inside = in;
     return false;
   }
 
@@ -761,7 +768,9 @@ struct TerrainLod::Impl {
     return i;
   }
   // A node ready for this frame: its camera-dependent part refreshed on first use.
-  NodeEntry& use(std::uint32_t i, int tile) {
+  // in_frustum: the caller knows the node lies inside the frustum (its parent's sphere
+  // did): no test (skipping one only ever keeps more); *inside reports it for the children.
+  NodeEntry& use(std::uint32_t i, int tile, bool in_frustum = false, bool* inside = nullptr) {
     NodeEntry& e = pool[i];
     if (e.stamp != frame) {
       glm::dvec3 rel = tile_eye[tile] + glm::dvec3(e.centre);
@@ -771,7 +780,12 @@ struct TerrainLod::Impl {
       // f's value matters below 1 (split, morph); a leaf's f >= 1 is kept as 1, no division.
       const double thr = std::max(Cc * e.eps, C * static_cast<double>(e.d));
       e.f = l < thr ? static_cast<float>(l / thr) : 1.0f;
-      e.culled = frustum_culled(rel, e.radius);
+      if (in_frustum) {
+        e.culled = 0;
+        if (inside) *inside = true;
+      } else {
+        e.culled = frustum_culled(rel, e.radius, inside);
+      }
       e.split = 0;
       e.visited = 0;
       e.leaf = 0;
@@ -786,8 +800,9 @@ struct TerrainLod::Impl {
 
   // --- selection --------------------------------------------------------------------
   void select(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i, std::uint32_t parent = 0,
-              std::uint32_t grand = 0) {
-    NodeEntry& e = use(i, tile);
+              std::uint32_t grand = 0, bool in_frustum = false) {
+    bool inside = false;
+    NodeEntry& e = use(i, tile, in_frustum, &inside);
     e.visited = 1;
     ++self.stats_.nodes_visited;
     if (e.culled) {
@@ -800,7 +815,7 @@ struct TerrainLod::Impl {
     worklist.push_back({node_key(tile, k, ix, iy), grand});
     for (int c = 0; c < 4; ++c) {
       std::uint32_t ci = child(i, tile, k, ix, iy, c);
-      select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1), ci, i, parent);
+      select(tile, k + 1, 2 * ix + (c & 1), 2 * iy + (c >> 1), ci, i, parent, inside);
     }
   }
 

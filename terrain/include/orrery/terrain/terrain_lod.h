@@ -56,9 +56,11 @@ struct LodSettings {
   bool horizon_culling = true;
   double patch_min_radius_m = 200.0;  // patch size vs precision (see terrain_mesh.h)
   // Every this many frames, if more than 1000 nodes were created since, the node tree is
-  // re-laid in traversal order for cache locality (0: only when it outgrows its bound).
-  // The selection is the same either way.
-  int reorder_frames = 30;
+  // re-laid in traversal order for cache locality; 0 (default): only when it outgrows its
+  // bound (1M nodes), which then keeps the nodes in use instead of starting cold. The
+  // selection is the same either way. (Measured: re-laying every 30 frames no longer pays
+  // for its own frames since the rest got cheaper; see BENCHMARKS.md.)
+  int reorder_frames = 0;
   friend bool operator==(const LodSettings&, const LodSettings&) = default;
 };
 
