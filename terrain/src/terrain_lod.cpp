@@ -148,15 +148,18 @@ inline glm::dvec3 radial_on_plane(const glm::dvec3& p, const glm::dvec3& a, cons
 // centre onto the parent's triangle (radially), so that is its centre's coarse position.
 template <class Pos>
 double own_deviation(const Pos& p, bool north_pole, bool south_pole) {
-  auto dev = [&](int i, int j, int i1, int j1, int i2, int j2) {
-    return glm::length(p(i, j) - 0.5 * (p(i1, j1) + p(i2, j2)));
+  // Squared distances, one square root at the end (the same result: sqrt is monotonic).
+  auto dev2 = [&](int i, int j, int i1, int j1, int i2, int j2) {
+    const glm::dvec3 d = p(i, j) - 0.5 * (p(i1, j1) + p(i2, j2));
+    return glm::dot(d, d);
   };
-  double e = std::max(dev(1, 1, 0, 0, 2, 2), dev(1, 1, 2, 0, 0, 2));
+  double e = std::max(dev2(1, 1, 0, 0, 2, 2), dev2(1, 1, 2, 0, 0, 2));
   if (north_pole || south_pole) {
     int jr = north_pole ? 2 : 0, jp = north_pole ? 0 : 2;
-    e = std::max(e, glm::length(p(1, 1) - radial_on_plane(p(1, 1), p(0, jr), p(2, jr), p(0, jp))));
+    const glm::dvec3 d = p(1, 1) - radial_on_plane(p(1, 1), p(0, jr), p(2, jr), p(0, jp));
+    e = std::max(e, glm::dot(d, d));
   }
-  return std::max({e, dev(1, 0, 0, 0, 2, 0), dev(1, 2, 0, 2, 2, 2), dev(0, 1, 0, 0, 0, 2), dev(2, 1, 2, 0, 2, 2)});
+  return std::sqrt(std::max({e, dev2(1, 0, 0, 0, 2, 0), dev2(1, 2, 0, 2, 2, 2), dev2(0, 1, 0, 0, 0, 2), dev2(2, 1, 2, 0, 2, 2)}));
 }
 
 struct TerrainLod::Impl {
