@@ -20,6 +20,7 @@
 // lat/lon tile edge), so the two meshes share vertices and stitch like any two tiles. The
 // handedness (i, j) matches (east, south) of the lat/lon tiles: triangles stay
 // counter-clockwise seen from outside.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 

@@ -274,7 +274,14 @@ struct TerrainLod::Impl {
     double lon = std::atan2(d.y, d.x) * 180.0 / kPi;
     return self.height_->height_m(lat, lon, cap_octave(v.cap));
   }
-  static glm::vec2 uv_of(const glm::dvec3& d) {
+  // Equirectangular uv of a tile's local point: lat/lon tiles from the uncanonical
+  // lattice (u runs to 1 at the last tile's east edge), cap points from their direction d.
+  glm::vec2 uv_of(const Tile& t, std::int64_t li, std::int64_t lj, const glm::dvec3& d) const {
+    if (t.cap < 0) {
+      const int L = self.levels_;
+      return glm::vec2(static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.tx) << L) + li) / nx),
+                       static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.ty) << L) + lj) / ny));
+    }
     double lat = std::asin(std::clamp(d.z, -1.0, 1.0)), lon = std::atan2(d.y, d.x);
     return glm::vec2(static_cast<float>((lon + kPi) / (2 * kPi)), static_cast<float>((kPi / 2 - lat) / kPi));
   }
@@ -991,13 +998,7 @@ struct TerrainLod::Impl {
     VertexRef r;
     const VId id = vid(t, li, lj);
     r.key = id.key;
-    if (t.cap < 0) {  // uncanonical: u runs to 1 at the last tile's east edge
-      const int L = self.levels_;
-      r.uv = glm::vec2(static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.tx) << L) + li) / nx),
-                       static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.ty) << L) + lj) / ny));
-    } else {
-      r.uv = uv_of(vdir(id));
-    }
+    r.uv = uv_of(t, li, lj, t.cap < 0 ? glm::dvec3(0.0) : vdir(id));
     const FineVertex& f = fine(id);
     r.pos = f.pos;
     r.normal = f.normal;
@@ -1177,9 +1178,7 @@ struct TerrainLod::Impl {
         VertexRef v;
         v.key = id.key;
         glm::dvec3 u = vdir(id);
-        v.uv = t.cap < 0 ? glm::vec2(static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.tx) << L) + i * step) / nx),
-                                     static_cast<float>(static_cast<double>((static_cast<std::int64_t>(t.ty) << L) + j * step) / ny))
-                         : uv_of(u);
+        v.uv = uv_of(t, i * step, j * step, u);
         v.pos = u * R;
         v.normal = glm::vec3(u);
         float h = static_cast<float>(raw_height(id));
