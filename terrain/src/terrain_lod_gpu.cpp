@@ -1,5 +1,7 @@
 // GPU draw list output (terrain_draw_list.h): per-node blocks of fine vertices and normal
 // maps, kept across frames, and one instance per leaf.
+#include <new>
+
 #include "terrain_lod_impl.h"
 
 namespace orrery::terrain {
@@ -129,30 +131,22 @@ void TerrainLod::Impl::build_normal_map(std::uint32_t slot, int tile, int k, std
   mark_dirty(slot);
 }
 
-TerrainLod::Impl::VertexRef TerrainLod::Impl::morph_ref(std::uint64_t key, const glm::dvec3& fine_pos, const glm::vec3& fine_normal,
-                             const glm::dvec3& coarse, const glm::vec3& coarse_normal, double m) {
-  VertexRef v;
-  v.key = key;
-  if (m >= 1.0) {  // at its own height (most vertices): nothing to blend
-    v.pos = fine_pos;
-    v.normal = fine_normal;
-    v.fine_dev = 0;
-    v.morph = 1;
-    return v;
-  }
-  v.fine_dev = static_cast<float>((1.0 - m) * glm::length(fine_pos - coarse));
-  v.pos = coarse + m * (fine_pos - coarse);
-  glm::vec3 nn = coarse_normal + static_cast<float>(m) * (fine_normal - coarse_normal);
-  float len = glm::length(nn);
-  v.normal = len > 1e-12f ? nn / len : fine_normal;
-  v.morph = static_cast<float>(m);
-  return v;
-}
-
 void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i, const VertexRef* const corner[4],
                 double f_parent, const std::uint32_t nb[4]) {
   const NodeEntry en = use(i, tile);
   if (en.culled) return;
+  // The children's blocks (last frame's slots) are far apart in block_cpu, and reading
+  // each one missed the cache: half of this walk's time (perf). Ask for all four before
+  // this node's own work, so that they arrive while it is done.
+  if (en.split) {
+    for (std::uint32_t q = 0; q < 4; ++q) {
+      const std::uint32_t b = pool[en.children + q].block;
+      if (b == 0 || b - 1 >= block_cpu.size()) continue;
+      const char* at = reinterpret_cast<const char*>(&block_cpu[b - 1]);
+      for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64)
+        __builtin_prefetch(at + line);
+    }
+  }
   path[k] = i;
   const Tile& t = tiles[tile];
   if (free_slots.empty() && block_cpu.size() >= max_blocks) sweep_blocks();
@@ -191,7 +185,13 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     }
   }
   const VertexRef C = morph_ref(block_cpu[slot].key[0], block_cpu[slot].pos[0], block_cpu[slot].normal[0], cc, ccn, mc);
-  VertexRef M[4];
+  // The midpoints are written only where has[d] (and read only there): no zeroing of the
+  // four (320 bytes a node, a `rep stos` that was 4 % of the walk).
+  union Midpoints {
+    VertexRef v[4];
+    Midpoints() {}
+  } mids;
+  VertexRef* const M = mids.v;
   bool has[4] = {false, false, false, false};
   double me[4] = {0, 0, 0, 0};
   static const int ea[4] = {0, 1, 2, 3}, eb[4] = {1, 2, 3, 0};
@@ -215,8 +215,8 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     const VertexRef& A = *corner[ea[d]];
     const VertexRef& B = *corner[eb[d]];
     const BlockCpu& b = block_cpu[slot];
-    M[d] = morph_ref(b.key[1 + d], b.pos[1 + d], b.normal[1 + d],
-                     0.5 * (A.pos + B.pos), 0.5f * (A.normal + B.normal), me[d]);
+    new (&M[d]) VertexRef(morph_ref(b.key[1 + d], b.pos[1 + d], b.normal[1 + d],
+                                    0.5 * (A.pos + B.pos), 0.5f * (A.normal + B.normal), me[d]));
     has[d] = true;
   }
   if (en.split) {
@@ -250,16 +250,6 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     const std::uint32_t n1[4] = {outer(kNorth, 3), outer(kEast, 0), ch + 3, ch + 0};
     const std::uint32_t n3[4] = {ch + 1, outer(kEast, 2), outer(kSouth, 1), ch + 2};
     const std::uint32_t n2[4] = {ch + 0, ch + 3, outer(kSouth, 0), outer(kWest, 3)};
-    // The children's blocks (last frame's slots) are far apart in block_cpu, and reading
-    // each one missed the cache: half of this walk's time (perf). Ask for all four now,
-    // so that the later ones arrive while the first is walked.
-    for (int q = 0; q < 4; ++q) {
-      const std::uint32_t b = pool[ch + static_cast<std::uint32_t>(q)].block;
-      if (b == 0 || b - 1 >= block_cpu.size()) continue;
-      const char* at = reinterpret_cast<const char*>(&block_cpu[b - 1]);
-      for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64)
-        __builtin_prefetch(at + line);
-    }
     emit_gpu(tile, k + 1, 2 * ix, 2 * iy, ch + 0, c0, en.f, n0);
     emit_gpu(tile, k + 1, 2 * ix + 1, 2 * iy, ch + 1, c1, en.f, n1);
     emit_gpu(tile, k + 1, 2 * ix + 1, 2 * iy + 1, ch + 3, c2, en.f, n3);

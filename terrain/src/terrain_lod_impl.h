@@ -585,8 +585,27 @@ struct TerrainLod::Impl {
 
   // A vertex the node adds, from its block's fine value and its coarse position: what
   // morphed() computes, without the lookups.
+  // Inline: called four or five times a node on the walk, and out of line it was 13 % of
+  // the ground's frame (the returned VertexRef went through the stack).
   static VertexRef morph_ref(std::uint64_t key, const glm::dvec3& fine_pos, const glm::vec3& fine_normal,
-                             const glm::dvec3& coarse, const glm::vec3& coarse_normal, double m);
+                             const glm::dvec3& coarse, const glm::vec3& coarse_normal, double m) {
+    VertexRef v;
+    v.key = key;
+    if (m >= 1.0) {  // at its own height (most vertices): nothing to blend
+      v.pos = fine_pos;
+      v.normal = fine_normal;
+      v.fine_dev = 0;
+      v.morph = 1;
+      return v;
+    }
+    v.fine_dev = static_cast<float>((1.0 - m) * glm::length(fine_pos - coarse));
+    v.pos = coarse + m * (fine_pos - coarse);
+    glm::vec3 nn = coarse_normal + static_cast<float>(m) * (fine_normal - coarse_normal);
+    float len = glm::length(nn);
+    v.normal = len > 1e-12f ? nn / len : fine_normal;
+    v.morph = static_cast<float>(m);
+    return v;
+  }
 
   // emit() for the GPU: the same walk, stitching and morph factors; a leaf becomes an
   // instance (its corners as drawn, its morph factors) instead of vertices.
