@@ -138,9 +138,17 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   // The children's blocks (last frame's slots) are far apart in block_cpu, and reading
   // each one missed the cache: half of this walk's time (perf). Ask for all four before
   // this node's own work, so that they arrive while it is done.
+  // The grandchildren's entries too (where a child splits): the child reads them first.
   if (en.split) {
     for (std::uint32_t q = 0; q < 4; ++q) {
-      const std::uint32_t b = pool[en.children + q].block;
+      const NodeEntry& ce = pool[en.children + q];
+      if (ce.split && ce.children) {
+        const char* g = reinterpret_cast<const char*>(&pool[ce.children]);
+        __builtin_prefetch(g);
+        __builtin_prefetch(g + 64);
+        __builtin_prefetch(g + 128);
+      }
+      const std::uint32_t b = ce.block;
       if (b == 0 || b - 1 >= block_cpu.size()) continue;
       const char* at = reinterpret_cast<const char*>(&block_cpu[b - 1]);
       for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64)
@@ -265,7 +273,8 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     ++self.stats_.normal_maps_built;
   }
   const glm::dvec3 o = block_cpu[slot].origin;
-  TerrainInstance in;
+  const int variant = (has[0] ? 1 : 0) | (has[1] ? 2 : 0) | (has[2] ? 4 : 0) | (has[3] ? 8 : 0);
+  TerrainInstance& in = by_variant[variant].next();
   in.origin_rel = glm::vec4(glm::vec3(o - eye), static_cast<float>(slot));
   for (int c = 0; c < 4; ++c) {
     in.corner[c] = glm::vec4(glm::vec3(corner[c]->pos - o), corner[c]->morph);
@@ -274,9 +283,7 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   in.centre_coarse = glm::vec4(glm::vec3(cc - o), static_cast<float>(mc));
   in.centre_coarse_normal = glm::vec4(ccn, 0.0f);
   in.edge_morph = glm::vec4(me[0], me[1], me[2], me[3]);
-  const int variant = (has[0] ? 1 : 0) | (has[1] ? 2 : 0) | (has[2] ? 4 : 0) | (has[3] ? 8 : 0);
-  by_variant[variant].push_back(in);
-  origins_by_variant[variant].push_back(o);
+  origins_by_variant[variant].next() = o;
   // Triangles: the fan's, less those collapsed at a pole (drawn with zero area).
   const VertexRef* ring[8];
   const int nring = fan_ring(corner, M, has, ring);

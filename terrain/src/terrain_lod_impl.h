@@ -554,8 +554,26 @@ struct TerrainLod::Impl {
   // An update(list) that threw (the host stopped it, set_keep_going) left blocks written
   // and listed in `dirty` but no new revision: the next update keeps them listed.
   bool gpu_update_open = false;
-  std::vector<TerrainInstance> by_variant[16];
-  std::vector<glm::dvec3> origins_by_variant[16];
+  // A frame's instances per fan variant. The storage is kept across frames and only grows:
+  // the walk writes each instance in place (next()), with no zeroing and no copy from the
+  // stack (push_back of a stack-built instance stalled on store forwarding: 12 % of the
+  // walk, perf).
+  template <class T>
+  struct Reused {
+    std::vector<T> items;
+    std::size_t count = 0;
+    T& next() {
+      if (count == items.size()) items.resize(std::max<std::size_t>(64, 2 * items.size()));
+      return items[count++];
+    }
+    void clear() { count = 0; }
+    bool empty() const { return count == 0; }
+    std::size_t size() const { return count; }
+    const T* begin() const { return items.data(); }
+    const T* end() const { return items.data() + count; }
+  };
+  Reused<TerrainInstance> by_variant[16];
+  Reused<glm::dvec3> origins_by_variant[16];
 
   void reset_blocks(TerrainDrawList& l);
   // Frees the slots neither this frame nor the last one used; nodes that still name one
