@@ -12,6 +12,9 @@ echo "== every atmosphere method per class of views, and multiple scattering aga
 "$build/bench/atmosphere/bench_lut_accuracy" --out "$out/lut" --rows 100
 "$build/bench/atmosphere/bench_lut_frame" --repeat 5 | tee "$out/lut_frame.txt"
 "$build/bench/atmosphere/bench_lut_frame" --repeat 5 --threads 2 | tee -a "$out/lut_frame.txt"
+echo "== the multiple part alone against the Monte Carlo: the second order's shape, and Hillaire's isotropic closure =="
+"$build/bench/atmosphere/bench_lut_multiple" --samples 40000 --rows 8 | tee "$out/lut_multiple.txt"
+"$build/bench/atmosphere/bench_lut_multiple" --samples 40000 --rows 8 --isotropic | tee "$out/lut_multiple_isotropic.txt"
 echo "== terrain LOD =="
 "$build/bench/terrain/bench_terrain_lod" earth | tee "$out/terrain_earth.txt"
 "$build/bench/terrain/bench_terrain_lod" mars | tee "$out/terrain_mars.txt"

@@ -23,13 +23,16 @@ const char* kUsage =
     "usage: orrery render --out DIR [--scene NAME|all] [--width W] [--height H]\n"
     "                     [--method tables|lut|raymarch-fragment|raymarch-vertex|none]\n"
     "                     [--view-samples N] [--light-samples N] [--sphere] [--frames N]\n"
-    "                     [--aerial volume|march] [--passes] [--data-path DIR] [--list]\n"
+    "                     [--aerial volume|march] [--ms-shape on|off] [--passes] [--data-path DIR]\n"
+    "                     [--list]\n"
     "Renders the paper's Figure 4 views headlessly (EGL, no display needed) to DIR/NAME.png\n"
     "(default all, 800x600) and prints precompute, per-pass and per-frame times.\n"
     "--method: the atmosphere (default lut: per-frame sky-view and aerial-perspective tables,\n"
     "multiple scattering, shaded once per pixel; tables: the paper's precomputed 3D table).\n"
     "--aerial (lut): the aerial perspective from the per-frame froxel volume (default) or one\n"
-    "march per planet pixel. sky_ms is the sky pass, or with lut the per-frame tables and the\n"
+    "march per planet pixel. --ms-shape (lut): off = Hillaire's isotropic multiple scattering\n"
+    "(one table lookup a node) instead of the second order's angular shape (default on).\n"
+    "sky_ms is the sky pass, or with lut the per-frame tables and the\n"
     "shade pass (sky and planet lit once per pixel); planet_ms the planet pass.\n"
     "--passes also prints every pass's median time under each scene's row.\n"
     "--sphere draws a smooth tessellated sphere instead of the terrain.\n"
@@ -37,7 +40,7 @@ const char* kUsage =
 
 int run_render(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "scene", "width", "height", "data-path", "method", "view-samples", "light-samples", "frames",
-                         "aerial"},
+                         "aerial", "ms-shape"},
             {"list", "sphere", "passes"});
   if (args.help()) {
     std::fputs(kUsage, stdout);
@@ -74,6 +77,10 @@ int run_render(const std::vector<std::string>& argv) {
   if (aerial != "volume" && aerial != "march")
     throw UsageError{"--aerial '" + aerial + "' is not one of volume, march"};
   options.lut_aerial_volume = aerial == "volume";
+  const std::string ms_shape = args.value_or("ms-shape", "on");
+  if (ms_shape != "on" && ms_shape != "off")
+    throw UsageError{"--ms-shape '" + ms_shape + "' is not one of on, off"};
+  options.lut.multiple_scattering_anisotropy = ms_shape == "on";
   options.force_sphere = args.flag("sphere");
   options.view_samples = static_cast<int>(args.integer("view-samples", 32, 1, 4096));
   options.light_samples = static_cast<int>(args.integer("light-samples", 8, 1, 4096));

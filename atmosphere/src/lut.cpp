@@ -36,6 +36,9 @@ struct LutUniforms {
   vec3 atmosphere_mie_g{0.0f};
   int atmosphere_multiple_scattering_on = 0;
   ivec2 atmosphere_multiple_scattering_size{0};
+  int atmosphere_multiple_scattering_anisotropy = 1;
+  vec3 atmosphere_mie_legendre_1{0.0f}, atmosphere_mie_legendre_2{0.0f};
+  vec3 atmosphere_ground_transfer{0.0f};  // the table's build only
   int lut_steps = 12;
   ivec2 sky_view_size{0};
 };
@@ -47,6 +50,7 @@ struct LutShader : AtmosphereUniforms, LutUniforms {
   sampler3D atmosphere_mie;
   sampler1D atmosphere_phase;
   sampler2D atmosphere_multiple_scattering;
+  sampler1D atmosphere_ground_sky_irradiance;  // the table's build only
   sampler2D sky_view_rayleigh, sky_view_mie, sky_view_multiple;
 
 #define ORRERY_CPU 1
@@ -88,17 +92,34 @@ double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude
 std::uint64_t multiple_scattering_key(const AtmosphereParameters& p, const TransmittanceTable& transmittance,
                                       const LutSpec& spec) {
   Hasher h;
-  h.str("multiple-scattering").value(3).value(transmittance.key);
+  h.str("multiple-scattering").value(4).value(transmittance.key);
   hash_fields(h, p, kMultipleScatteringTable);  // g: the first scattering's phase; the ground's bounce
   h.value(spec.multiple_scattering_s).value(spec.multiple_scattering_h).value(spec.multiple_scattering_steps);
   return h.digest();
+}
+
+glm::dvec2 mie_legendre_moments(double g) {
+  // chi_l = (1/2) int_{-1}^{1} p(x) P_l(x) dx for the Cornette-Shanks phase normalised to
+  // mean 1 (midpoint rule; the phase is smooth for |g| <= 0.999 at this spacing but for the
+  // forward peak, which 20000 cells resolve to ~1e-6).
+  const int n = 20000;
+  double norm = 0.0, c1 = 0.0, c2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double x = -1.0 + 2.0 * (i + 0.5) / n;
+    double den = 1.0 + g * g - 2.0 * g * x;
+    double ph = (1.0 - g * g) * (1.0 + x * x) / ((2.0 + g * g) * den * std::sqrt(den));
+    norm += ph;
+    c1 += ph * x;
+    c2 += ph * 0.5 * (3.0 * x * x - 1.0);
+  }
+  return norm > 0.0 ? glm::dvec2(c1 / norm, c2 / norm) : glm::dvec2(0.0);
 }
 
 namespace {
 
 // Sets both files' uniforms from the parameters and binds the tables that exist.
 void setup(glsl::LutShader& s, const AtmosphereParameters& p, const TransmittanceTable& t,
-           const MultipleScatteringTable* ms, int steps) {
+           const MultipleScatteringTable* ms, int steps, bool anisotropy) {
   static_cast<AtmosphereUniforms&>(s) = make_uniforms(p, t.parameterisation, Eq8Form::corrected);
   s.atmosphere_transmittance_size = {t.width, t.height};
   s.atmosphere_transmittance = {t.rgba.data(), t.width, t.height, 4};
@@ -108,11 +129,17 @@ void setup(glsl::LutShader& s, const AtmosphereParameters& p, const Transmittanc
   s.atmosphere_absorption_width_m = p.absorption.enabled ? float(p.absorption.width_m) : 0.0f;
   s.atmosphere_ground_albedo = float(p.ground_albedo);
   s.atmosphere_mie_g = glm::vec3(p.mie.g);
+  for (int c = 0; c < 3; ++c) {
+    const glm::dvec2 chi = mie_legendre_moments(p.mie.g[c]);
+    s.atmosphere_mie_legendre_1[c] = float(chi.x);
+    s.atmosphere_mie_legendre_2[c] = float(chi.y);
+  }
   s.lut_steps = steps;
   s.atmosphere_multiple_scattering_on = ms ? 1 : 0;
+  s.atmosphere_multiple_scattering_anisotropy = anisotropy ? 1 : 0;
   if (ms) {
     s.atmosphere_multiple_scattering_size = {ms->size_s, ms->size_h};
-    s.atmosphere_multiple_scattering = {ms->rgba.data(), ms->size_s, ms->size_h, 4};
+    s.atmosphere_multiple_scattering = {ms->rgba.data(), 3 * ms->size_s, ms->size_h, 4};
   }
 }
 
@@ -131,22 +158,43 @@ MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
                                                   const LutSpec& spec) {
   if (auto problem = lut_spec_error(spec)) throw Error("multiple-scattering table: " + *problem);
   glsl::LutShader shader;
-  setup(shader, p, t, nullptr, spec.multiple_scattering_steps);
+  setup(shader, p, t, nullptr, spec.multiple_scattering_steps, spec.multiple_scattering_anisotropy);
   MultipleScatteringTable table;
   table.size_s = spec.multiple_scattering_s;
   table.size_h = spec.multiple_scattering_h;
   table.key = multiple_scattering_key(p, t, spec);
-  table.rgba.assign(static_cast<std::size_t>(table.size_s) * table.size_h * 4, 0.0f);
+  const std::size_t n = static_cast<std::size_t>(table.size_s) * table.size_h;
+  table.psi.assign(n * 4, 0.0f);
+  table.rgba.assign(n * 3 * 4, 0.0f);
   if (p.empty()) return table;
   const double rb = p.bottom_radius_m, rt = p.top_radius_m;
+  // The ground's first-order sky light (a 1D table of the sun cosine at the ground, for the
+  // texels' ground bounce) and its transfer of a unit isotropic source.
+  constexpr int kGroundSky = 64;
+  std::vector<float> ground_sky(kGroundSky * 4, 0.0f);
+  parallel_for(kGroundSky, spec.threads, [&](std::size_t i) {
+    put(ground_sky, i, shader.ground_sky_irradiance_texel(float(-1.0 + 2.0 * (double(i) + 0.5) / kGroundSky)));
+  });
+  shader.atmosphere_ground_sky_irradiance = {ground_sky.data(), kGroundSky, 4};
+  shader.atmosphere_ground_transfer = shader.ground_transfer_mean();
+  const int w = 3 * table.size_s;
   parallel_for(static_cast<std::size_t>(table.size_h), spec.threads, [&](std::size_t j) {
-    // Texel centres of multiple_scattering_uv: u = mu_s (linear), v = height (linear).
+    // Texel centres of multiple_scattering_uv: u over multiple_scattering_u(mu_s), v = height (linear).
     double u_h = table.size_h > 1 ? double(j) / double(table.size_h - 1) : 0.0;
     double h = u_h * (rt - rb);
     for (int i = 0; i < table.size_s; ++i) {
-      double mu_s = -1.0 + 2.0 * (table.size_s > 1 ? double(i) / double(table.size_s - 1) : 0.5);
-      put(table.rgba, j * static_cast<std::size_t>(table.size_s) + i,
-          shader.multiple_scattering_texel(float(rb + h), float(h), float(mu_s)));
+      float u = table.size_s > 1 ? float(i) / float(table.size_s - 1) : 0.5f;
+      float mu_s = shader.multiple_scattering_mu_s(u);
+      glsl::LutShader::LutMultipleTexel m = shader.multiple_scattering_texel(float(rb + h), float(h), mu_s);
+      const std::size_t texel = j * static_cast<std::size_t>(table.size_s) + i;
+      put(table.psi, texel, m.psi);
+      const glm::vec3 log_psi = glm::log(glm::max(m.psi, glm::vec3(1e-30f)));  // 0 -> e^-69
+      float* row = table.rgba.data() + j * static_cast<std::size_t>(w) * 4;
+      const float parts[3][4] = {{log_psi.x, log_psi.y, log_psi.z, m.n_xz},
+                                 {m.second.x, m.second.y, m.second.z, 0.0f},
+                                 {m.moments.x, m.moments.y, m.moments.z, m.moments.w}};
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 4; ++c) row[(static_cast<std::size_t>(k) * table.size_s + i) * 4 + c] = parts[k][c];
     }
   });
   return table;
@@ -183,8 +231,8 @@ LutEvaluator::LutEvaluator(const AtmosphereParameters& params, const Transmittan
   auto t0 = std::chrono::steady_clock::now();
   impl_->ms = build_multiple_scattering(params, impl_->transmittance, spec);
   impl_->ms_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  setup(impl_->single, params, impl_->transmittance, nullptr, spec.steps);
-  setup(impl_->multiple, params, impl_->transmittance, &impl_->ms, spec.steps);
+  setup(impl_->single, params, impl_->transmittance, nullptr, spec.steps, spec.multiple_scattering_anisotropy);
+  setup(impl_->multiple, params, impl_->transmittance, &impl_->ms, spec.steps, spec.multiple_scattering_anisotropy);
 }
 LutEvaluator::~LutEvaluator() = default;
 

@@ -12,3 +12,7 @@ orrery_warnings(bench_lut_accuracy)
 add_executable(bench_lut_frame bench_lut_frame.cpp)
 target_link_libraries(bench_lut_frame PRIVATE orrery::atmosphere)
 orrery_warnings(bench_lut_frame)
+# The multiple part alone against the Monte Carlo (issue 12): bench_lut_multiple [--samples N] [--rows N]
+add_executable(bench_lut_multiple bench_lut_multiple.cpp)
+target_link_libraries(bench_lut_multiple PRIVATE orrery::atmosphere)
+orrery_warnings(bench_lut_multiple)

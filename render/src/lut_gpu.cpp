@@ -50,11 +50,17 @@ int LutGpu::sync(const atmosphere::TableSet& tables) {
   if (ms_ && key == ms_key_) return 0;
   atmosphere::MultipleScatteringTable t = atmosphere::build_multiple_scattering(tables.params, *tables.transmittance, spec_);
   ms_ = gl::make_texture(GL_TEXTURE_2D);
-  glTextureStorage2D(ms_.id(), 1, GL_RGBA32F, t.size_s, t.size_h);
-  glTextureSubImage2D(ms_.id(), 0, 0, 0, t.size_s, t.size_h, GL_RGBA, GL_FLOAT, t.rgba.data());
+  // Its three parts side by side (lut.glsl, multiple_scattering_uv): one texture unit.
+  glTextureStorage2D(ms_.id(), 1, GL_RGBA32F, 3 * t.size_s, t.size_h);
+  glTextureSubImage2D(ms_.id(), 0, 0, 0, 3 * t.size_s, t.size_h, GL_RGBA, GL_FLOAT, t.rgba.data());
   linear_clamp(ms_.id());
   ms_key_ = key;
   params_ = tables.params;
+  for (int c = 0; c < 3; ++c) {  // with the table: a numeric integral, not per bind
+    const glm::dvec2 chi = atmosphere::mie_legendre_moments(params_.mie.g[c]);
+    mie_legendre_1_[c] = static_cast<float>(chi.x);
+    mie_legendre_2_[c] = static_cast<float>(chi.y);
+  }
   sky_tables_key_ = 0;  // the sky view and the aerial perspective depend on the tables too
   aerial_tables_key_ = 0;
   return 1;
@@ -131,6 +137,9 @@ void LutGpu::set_uniforms(const std::function<GLint(const char*)>& u, int steps,
   glUniform3f(u("atmosphere_mie_g"), float(p.mie.g.r), float(p.mie.g.g), float(p.mie.g.b));
   glUniform1i(u("atmosphere_multiple_scattering_on"), multiple ? 1 : 0);
   glUniform2i(u("atmosphere_multiple_scattering_size"), spec_.multiple_scattering_s, spec_.multiple_scattering_h);
+  glUniform1i(u("atmosphere_multiple_scattering_anisotropy"), spec_.multiple_scattering_anisotropy ? 1 : 0);
+  glUniform3f(u("atmosphere_mie_legendre_1"), mie_legendre_1_.x, mie_legendre_1_.y, mie_legendre_1_.z);
+  glUniform3f(u("atmosphere_mie_legendre_2"), mie_legendre_2_.x, mie_legendre_2_.y, mie_legendre_2_.z);
   glUniform1i(u("lut_steps"), steps);
   glUniform2i(u("sky_view_size"), spec_.sky_view_azimuth, spec_.sky_view_zenith);
   glBindTextureUnit(static_cast<GLuint>(ms_unit), ms_.id());

@@ -65,6 +65,7 @@ class LutGpu {
                     int sky_unit) const;
   atmosphere::LutSpec spec_;
   atmosphere::AtmosphereParameters params_;
+  glm::vec3 mie_legendre_1_{0.0f}, mie_legendre_2_{0.0f};  // chi_1, chi_2 of the Mie phase (lut.glsl)
   gl::Texture ms_, sky_[3];
   gl::Framebuffer sky_fbo_;
   gl::VertexArray vao_;

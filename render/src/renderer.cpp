@@ -115,7 +115,9 @@ struct Renderer::Impl {
       if (auto* service = engine.try_service<atmosphere::AtmosphereTables>()) service->request_precomputed();
   }
 
-  const gl::Program& program(const std::string& vs, const std::string& fs, const std::string& defines = "") {
+  const gl::Program& program(const std::string& vs, const std::string& fs, const std::string& variant_defines = "") {
+    // lut with Hillaire's isotropic closure: the moments' lookups compiled out everywhere.
+    const std::string defines = variant_defines + (options.lut.multiple_scattering_anisotropy ? "" : "#define LUT_MS_ISOTROPIC 1\n");
     std::string key = vs + "|" + fs + "|" + defines;
     auto it = programs.find(key);
     if (it == programs.end()) {

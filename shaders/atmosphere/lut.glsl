@@ -21,11 +21,18 @@
 //   vec3  atmosphere_mie_g;                   Cornette-Shanks asymmetry per channel
 //   int   atmosphere_multiple_scattering_on;  0: single scattering only (a shader compiled with
 //                                             LUT_NO_MULTIPLE_SCATTERING has none at all)
-//   ivec2 atmosphere_multiple_scattering_size;  (sun angle, height) texels
+//   ivec2 atmosphere_multiple_scattering_size;  (sun angle, height) texels of each of its 3 parts
+//   int   atmosphere_multiple_scattering_anisotropy;  1: the second order's angular shape (the
+//                                             CPU's switch; a shader compiled with
+//                                             LUT_MS_ISOTROPIC reads Psi_ms alone)
+//   vec3  atmosphere_mie_legendre_1, atmosphere_mie_legendre_2;  Legendre moments chi_1, chi_2
+//                                             of the Mie phase per channel
 //   int   lut_steps;                          nodes per monotone piece of a ray (>= 2)
 //   ivec2 sky_view_size;                      (azimuth, zenith) texels; zenith even
 // Samplers (GL_LINEAR, GL_CLAMP_TO_EDGE, RGBA32F):
-//   sampler2D atmosphere_multiple_scattering;  x = sun angle, y = height; rgb = Psi_ms
+//   sampler2D atmosphere_multiple_scattering;  three parts side by side, each x = sun angle
+//                                             (sqrt-crowded at the horizon), y = height:
+//                                             [ln Psi_ms, n_xz | L_2 / Psi_ms, - | f_z, f_x, n_zz, n_xx]
 //   sampler2D sky_view_rayleigh, sky_view_mie, sky_view_multiple;  x = azimuth, y = zenith
 // Radiance is per unit sun irradiance (1/sr), as in evaluate.glsl.
 
@@ -38,6 +45,9 @@ uniform float atmosphere_ground_albedo;
 uniform vec3 atmosphere_mie_g;
 uniform int atmosphere_multiple_scattering_on;
 uniform ivec2 atmosphere_multiple_scattering_size;
+uniform int atmosphere_multiple_scattering_anisotropy;
+uniform vec3 atmosphere_mie_legendre_1;
+uniform vec3 atmosphere_mie_legendre_2;
 uniform int lut_steps;
 uniform ivec2 sky_view_size;
 uniform sampler2D atmosphere_multiple_scattering;
@@ -114,17 +124,77 @@ vec2 lut_exp_interval(float fa, float fb, float k, float h) {
 }
 
 // ---- Multiple-scattering table (x = sun angle, y = height) ----
-vec2 multiple_scattering_uv(float r, float mu_s) {
-  float u_h = clamp((r - atmosphere_bottom_radius_m) / (atmosphere_top_radius_m - atmosphere_bottom_radius_m), 0.0f, 1.0f);
-  return vec2(texel_coord(clamp(0.5f * (mu_s + 1.0f), 0.0f, 1.0f), atmosphere_multiple_scattering_size.x),
-              texel_coord(u_h, atmosphere_multiple_scattering_size.y));
+// x: the sun's zenith cosine through u = (1 + sign(mu_s) sqrt|mu_s|) / 2, crowding texels at
+// the horizon, where Psi_ms turns from daylight to shadow over a few degrees; Psi_ms is stored
+// as its logarithm, so that the lookup between two texels of a falling exponential is not
+// their linear mean (linear in mu_s over [-1, 1] and linear in value, a twilight sky was up to
+// 2x too bright in its multiple part, the sun at the horizon 15 %; BENCHMARKS.md). y: height,
+// linear. The three parts lie side by side in one texture (one texture unit for a host); a
+// lookup stays between the texel centres of its own part, so parts never blend.
+float multiple_scattering_u(float mu_s) {
+  float m = clamp_cosine(mu_s);
+  return 0.5f + 0.5f * (m < 0.0f ? -1.0f : 1.0f) * sqrt(abs(m));
 }
-vec3 multiple_scattering_at(float r, float mu_s) {
+float multiple_scattering_mu_s(float u) {  // the inverse: a texel's sun cosine
+  float x = 2.0f * u - 1.0f;
+  return (x < 0.0f ? -1.0f : 1.0f) * x * x;
+}
+vec2 multiple_scattering_uv(float r, float mu_s, int part) {
+  float u_h = clamp((r - atmosphere_bottom_radius_m) / (atmosphere_top_radius_m - atmosphere_bottom_radius_m), 0.0f, 1.0f);
+  float u = (float(part) + texel_coord(clamp(multiple_scattering_u(mu_s), 0.0f, 1.0f),
+                                       atmosphere_multiple_scattering_size.x)) / 3.0f;
+  return vec2(u, texel_coord(u_h, atmosphere_multiple_scattering_size.y));
+}
+
+// Psi_ms seen along a view ray at a point: the radiance of orders >= 2 per unit sun
+// irradiance and unit scattering coefficient, for the Rayleigh and the Mie scatterers apart.
+// Hillaire 2020 scatters it isotropically. Here its second order L_2 keeps its angular shape:
+// the first-order radiance arriving at the point has the first and second moments f = F / E
+// and n = M / E (E its integral over the sphere; F, M of the direction and its outer product;
+// the local frame is z up and x towards the sun's azimuth, so f_y = n_xy = n_yz = 0), and a
+// phase with Legendre moments chi_l scatters it into the view direction v as
+//   J(v) / J_iso = 1 + 3 chi_1 f . v + (5 chi_2 / 2) (3 v.n.v - 1) + (higher l, dropped).
+// Rayleigh: chi_1 = 0, chi_2 = 1 / 10, exact. Cornette-Shanks Mie: its own chi_1, chi_2
+// (uniforms), the series cut after l = 2 and clamped at 0. The orders >= 3 stay isotropic.
+// mu_v: the view direction's zenith cosine at the point (along the ray, away from the
+// viewer); nu: its cosine with the sun.
+struct LutMultiple {
+  vec3 rayleigh;
+  vec3 mie;
+};
+LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu) {
+  LutMultiple o;
+  o.rayleigh = vec3(0.0f);
+  o.mie = vec3(0.0f);
 #if defined(LUT_NO_MULTIPLE_SCATTERING) && !defined(ORRERY_CPU)
-  return vec3(0.0f);  // a shader variant without it (no lookup is compiled in)
+  return o;  // a shader variant without it (no lookup is compiled in)
 #endif
-  if (atmosphere_multiple_scattering_on == 0) return vec3(0.0f);
-  return vec3(textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s), 0.0f));
+  if (atmosphere_multiple_scattering_on == 0) return o;
+  vec4 a = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 0), 0.0f);
+  vec3 psi = exp(vec3(a));
+  o.rayleigh = psi;
+  o.mie = psi;
+#if defined(LUT_MS_ISOTROPIC) && !defined(ORRERY_CPU)
+  return o;  // a shader variant with Hillaire's isotropic closure (one lookup)
+#endif
+  if (atmosphere_multiple_scattering_anisotropy == 0) return o;
+  vec4 b = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 1), 0.0f);
+  vec4 c = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 2), 0.0f);
+  vec3 l2 = psi * vec3(b);  // the second order's part of Psi_ms
+  float m_s = clamp_cosine(mu_s);
+  float mu = clamp_cosine(mu_v);
+  float sin_s = safe_sqrt((1.0f - m_s) * (1.0f + m_s));
+  float vx = sin_s > 1e-4f ? clamp((nu - mu * m_s) / sin_s, -1.0f, 1.0f) : 0.0f;
+  float vy2 = max(1.0f - mu * mu - vx * vx, 0.0f);
+  float n_xz = a.w, f_z = c.x, f_x = c.y, n_zz = c.z, n_xx = c.w;
+  float vnv = n_zz * mu * mu + n_xx * vx * vx + (1.0f - n_zz - n_xx) * vy2 + 2.0f * n_xz * mu * vx;
+  float p2 = 3.0f * vnv - 1.0f;
+  float fv = f_z * mu + f_x * vx;
+  vec3 k_mie = max(vec3(1.0f) + 3.0f * fv * atmosphere_mie_legendre_1 + 2.5f * p2 * atmosphere_mie_legendre_2,
+                   vec3(0.0f));
+  o.rayleigh = max(psi + l2 * (0.25f * p2), vec3(0.0f));
+  o.mie = max(psi + l2 * (k_mie - vec3(1.0f)), vec3(0.0f));
+  return o;
 }
 
 // Integrates [t_a, t_b] of the ray (r, mu) (sun: mu_s, nu) into acc, with `steps`
@@ -144,7 +214,8 @@ LutScattering lut_integrate(LutScattering acc, float r, float h, float mu, float
   vec3 dens_prev = vec3(0.0f);
   vec3 t_prev_v = vec3(0.0f);   // view transmittance at the previous node
   vec3 sun_prev = vec3(0.0f);   // the sun's transmittance there
-  vec3 ms_prev = vec3(0.0f);    // Psi_ms (or 1) there
+  vec3 ms_prev = vec3(0.0f);    // Psi_ms (or 1) there, for the Rayleigh and the Mie scatterer
+  vec3 msm_prev = vec3(0.0f);
   float alt_prev = 0.0f;
   float t_prev = t_a;
   for (int i = 0; i <= n; ++i) {
@@ -169,7 +240,13 @@ LutScattering lut_integrate(LutScattering acc, float r, float h, float mu, float
     }
     vec3 view_t = exp(-tau);
     vec3 sun = transmittance_to_sun(r_t, mu_s_t);
-    vec3 ms = source == kLutSourceTransfer ? vec3(1.0f) : multiple_scattering_at(r_t, mu_s_t);
+    vec3 ms = vec3(1.0f);
+    vec3 msm = vec3(1.0f);
+    if (source != kLutSourceTransfer) {
+      LutMultiple m = multiple_scattering_toward(r_t, mu_s_t, clamp_cosine((r * mu + t) / r_t), nu);
+      ms = m.rayleigh;
+      msm = m.mie;
+    }
     if (i > 0) {
       // Per channel c: f = T_c * density, ln f changes by -dtau_c - dh / H over the interval.
       float kr = -(h_t - alt_prev) / hr;
@@ -186,12 +263,13 @@ LutScattering lut_integrate(LutScattering acc, float r, float h, float mu, float
       vec3 mie_c = vec3(m0.y, m1.y, m2.y);
       acc.rayleigh += ray_w * mix(sun_prev, sun, ray_c);
       acc.mie += mie_w * mix(sun_prev, sun, mie_c);
-      acc.multiple += ray_w * mix(ms_prev, ms, ray_c) + mie_w * mix(ms_prev, ms, mie_c);
+      acc.multiple += ray_w * mix(ms_prev, ms, ray_c) + mie_w * mix(msm_prev, msm, mie_c);
     }
     dens_prev = dens;
     t_prev_v = view_t;
     sun_prev = sun;
     ms_prev = ms;
+    msm_prev = msm;
     alt_prev = h_t;
     t_prev = t;
   }
@@ -298,47 +376,113 @@ vec3 lut_mie_phase(float nu) {
               lut_mie_phase1(atmosphere_mie_g.z, nu));
 }
 
-// ---- Multiple-scattering texel (Hillaire 2020, section 5.5) ----
-// Psi_ms at (r, mu_s): the second order L_2 (the sun's light scattered once with the real
-// phase functions, then isotropically into r; sun from the 2D table; the ground as a
-// Lambert reflector of atmosphere_ground_albedo) and the transfer f_ms, both integrated over
-// 96 directions; Psi_ms = L_2 / (1 - f_ms) sums every further order (Hillaire 2020 uses an
-// isotropic phase for the first scattering too; the real one was measured closer to the
-// Monte Carlo reference, BENCHMARKS.md).
-vec3 multiple_scattering_texel(float r, float h, float mu_s) {
+// ---- Multiple-scattering texel (Hillaire 2020, section 5.5, with the second order's shape) ----
+// Built on the CPU only (atmosphere/src/lut.cpp) and uploaded; the GPU reads it through
+// multiple_scattering_toward. At (r, mu_s), over 96 directions (16 zenith strata crowded
+// towards the horizon, where the first-order sky is brightest and changes fastest, x 6
+// azimuths, each weighted by its solid angle; the weights sum to 4 pi):
+//  - the first-order radiance arriving from each direction: the sun's light scattered once
+//    with the real phase functions, and where the direction meets the ground, the ground as a
+//    Lambert reflector of atmosphere_ground_albedo under the sun and under the first-order
+//    sky (atmosphere_ground_sky_irradiance, a 1D table of the sun cosine at the ground);
+//  - L_2 = its mean (isotropic second scattering) and its moments f and n (see
+//    multiple_scattering_toward);
+//  - the transfer f_ms: the mean of the light a unit isotropic source sends back, the
+//    ground's bounce of it included (atmosphere_ground_transfer: the cosine-weighted mean at
+//    the ground); Psi_ms = L_2 / (1 - f_ms) sums every further order.
+// Without the ground's sky light and its bounce in f_ms, Earth's multiple part was ~8 % low
+// against the Monte Carlo reference; with an isotropic second scattering, horizontal views
+// were 10 % low and views up 10-27 % high (BENCHMARKS.md).
+#ifdef ORRERY_CPU
+struct LutMultipleTexel {
+  vec3 psi;        // Psi_ms
+  vec3 second;     // L_2 / Psi_ms
+  vec4 moments;    // f_z, f_x, n_zz, n_xx (shared by the channels: their sum's moments)
+  float n_xz;
+};
+// The ground's irradiance from the first-order sky (per unit sun irradiance) for the sun at
+// zenith cosine mu_s: the upper hemisphere of single-scattered radiance, cosine weighted,
+// 16 strata uniform in the cosine x 8 azimuths.
+vec3 ground_sky_irradiance_texel(float mu_s) {
+  const float pi = 3.14159265358979f;
+  float r = atmosphere_bottom_radius_m;
+  float sin_s = safe_sqrt((1.0f - mu_s) * (1.0f + mu_s));
+  vec3 e = vec3(0.0f);
+  for (int i = 0; i < 16; ++i) {
+    float mu = (float(i) + 0.5f) / 16.0f;
+    float sin_v = safe_sqrt((1.0f - mu) * (1.0f + mu));
+    for (int j = 0; j < 8; ++j) {
+      float phi = 2.0f * pi * (float(j) + 0.5f) / 8.0f;
+      float nu = mu * mu_s + sin_v * sin_s * cos(phi);
+      LutScattering s = lut_march(r, 0.0f, mu, mu_s, nu, -1.0f, kLutSourceSun);
+      vec3 l = s.rayleigh * lut_rayleigh_phase(nu) + s.mie * lut_mie_phase(nu);
+      e += l * (mu * (1.0f / 16.0f) * (2.0f * pi / 8.0f));
+    }
+  }
+  return e;
+}
+// The cosine-weighted mean, over the upper hemisphere at the ground, of the light a unit
+// isotropic source in the air sends there (the ground's share of the transfer f_ms).
+vec3 ground_transfer_mean() {
+  vec3 t = vec3(0.0f);
+  for (int i = 0; i < 16; ++i) {
+    float mu = (float(i) + 0.5f) / 16.0f;
+    LutScattering s = lut_march(atmosphere_bottom_radius_m, 0.0f, mu, 0.0f, 0.0f, -1.0f, kLutSourceTransfer);
+    t += s.multiple * (2.0f * mu / 16.0f);
+  }
+  return t;
+}
+LutMultipleTexel multiple_scattering_texel(float r, float h, float mu_s) {
   const float pi = 3.14159265358979f;
   const float p_u = 1.0f / (4.0f * pi);
-  vec3 l2 = vec3(0.0f);
+  vec3 e = vec3(0.0f);
   vec3 f_ms = vec3(0.0f);
+  float e_sum = 0.0f, fz = 0.0f, fx = 0.0f, mzz = 0.0f, mxx = 0.0f, mxz = 0.0f;
   float sin_s = safe_sqrt((1.0f - mu_s) * (1.0f + mu_s));
-  // Directions: 16 zenith strata crowded towards the horizon (mu = x |x|, x uniform),
-  // where the first-order sky is brightest and changes fastest, x 6 azimuths; each weighted
-  // by its solid angle (the weights sum to 4 pi exactly).
   for (int i = 0; i < 16; ++i) {
     float x = 2.0f * (float(i) + 0.5f) / 16.0f - 1.0f;
     float mu = x * abs(x);
     float solid_angle = 2.0f * abs(x) * (2.0f / 16.0f) * (2.0f * pi / 6.0f);
+    float sin_v = safe_sqrt((1.0f - mu) * (1.0f + mu));
     for (int j = 0; j < 6; ++j) {
       float phi = 2.0f * pi * (float(j) + 0.5f) / 6.0f;
-      float sin_v = safe_sqrt((1.0f - mu) * (1.0f + mu));
       float nu = mu * mu_s + sin_v * sin_s * cos(phi);
       LutScattering s = lut_march(r, h, mu, mu_s, nu, -1.0f, kLutSourceTransfer);
-      // The first scattering (sun -> this direction) with the real phase functions; the
-      // second (into r) isotropic.
       vec3 l_first = s.rayleigh * lut_rayleigh_phase(nu) + s.mie * lut_mie_phase(nu);
+      vec3 transfer = s.multiple;  // L_f: unit source, no phase
       if (lut_hits_ground(r, h, mu)) {
         float d = lut_distance_to_ground(r, h, mu);
         float r_g = atmosphere_bottom_radius_m;
         float mu_s_g = clamp_cosine((r * mu_s + d * nu) / r_g);
-        l_first += exp(-s.optical_depth) * transmittance_to_sun(r_g, mu_s_g) * max(mu_s_g, 0.0f) *
-                   atmosphere_ground_albedo / pi;
+        vec3 t_g = exp(-s.optical_depth);
+        vec3 sky = vec3(texture(atmosphere_ground_sky_irradiance, 0.5f * (mu_s_g + 1.0f)));
+        l_first += t_g * (transmittance_to_sun(r_g, mu_s_g) * max(mu_s_g, 0.0f) + sky) * atmosphere_ground_albedo / pi;
+        transfer += t_g * atmosphere_ground_albedo * atmosphere_ground_transfer;
       }
-      l2 += l_first * (solid_angle * p_u);
-      f_ms += s.multiple * (solid_angle * p_u);  // L_f p_u (L_f: unit source, no phase)
+      vec3 lw = l_first * solid_angle;
+      float w = lw.x + lw.y + lw.z;
+      float wx = sin_v * cos(phi);
+      e += lw;
+      e_sum += w;
+      fz += w * mu;
+      fx += w * wx;
+      mzz += w * mu * mu;
+      mxx += w * wx * wx;
+      mxz += w * mu * wx;
+      f_ms += transfer * (solid_angle * p_u);
     }
   }
-  return l2 / max(vec3(1.0f) - f_ms, vec3(1e-3f));
+  LutMultipleTexel o;
+  vec3 l2 = e * p_u;
+  vec3 psi = l2 / max(vec3(1.0f) - f_ms, vec3(1e-3f));
+  o.psi = psi;
+  o.second = vec3(psi.x > 0.0f ? l2.x / psi.x : 1.0f, psi.y > 0.0f ? l2.y / psi.y : 1.0f, psi.z > 0.0f ? l2.z / psi.z : 1.0f);
+  float inv = e_sum > 0.0f ? 1.0f / e_sum : 0.0f;
+  o.moments = vec4(fz * inv, fx * inv, e_sum > 0.0f ? mzz * inv : 1.0f / 3.0f, e_sum > 0.0f ? mxx * inv : 1.0f / 3.0f);
+  o.n_xz = mxz * inv;
+  return o;
 }
+#endif
 
 // ---- Sky-view table (x = azimuth from the sun, y = view zenith) ----
 // The horizon's zenith angle at r (pi / 2 + the dip of the horizon).
@@ -491,8 +635,8 @@ LutScattering aerial_perspective_beyond(LutScattering a, float r, float h, float
   vec3 t1 = t0 * exp(-dtau);
   vec3 sun0 = transmittance_to_sun(r0, mu_s0);
   vec3 sun1 = sun_end;
-  vec3 ms1 = multiple_scattering_at(r1, mu_s1);  // Psi_ms changes slowly: one lookup, at the end
-  vec3 ms0 = ms1;
+  // Psi_ms changes slowly: one lookup, at the end.
+  LutMultiple ms_end = multiple_scattering_toward(r1, mu_s1, clamp_cosine((r * mu + d) / r1), nu);
   vec2 q0 = lut_exp_interval(t0.x * dens0.x, t1.x * dens1.x, kr - dtau.x, len);
   vec2 q1 = lut_exp_interval(t0.y * dens0.x, t1.y * dens1.x, kr - dtau.y, len);
   vec2 q2 = lut_exp_interval(t0.z * dens0.x, t1.z * dens1.x, kr - dtau.z, len);
@@ -506,7 +650,7 @@ LutScattering aerial_perspective_beyond(LutScattering a, float r, float h, float
   LutScattering s = a;
   s.rayleigh += ray_w * mix(sun0, sun1, ray_c);
   s.mie += mie_w * mix(sun0, sun1, mie_c);
-  s.multiple += ray_w * mix(ms0, ms1, ray_c) + mie_w * mix(ms0, ms1, mie_c);
+  s.multiple += ray_w * ms_end.rayleigh + mie_w * ms_end.mie;
   s.optical_depth = a.optical_depth + dtau;
   return s;
 }

@@ -13,6 +13,7 @@
 #include <glm/vec3.hpp>
 
 #include "orrery/atmosphere/lut.h"
+#include "orrery/atmosphere/monte_carlo.h"
 #include "orrery/atmosphere/reference.h"
 #include "orrery/atmosphere/view_classes.h"
 #include "orrery/core/error.h"
@@ -43,7 +44,7 @@ TEST(Lut, TablesAreTheSameBytesForAnyThreadCount) {
   for (unsigned threads : {1u, 2u, 8u}) {
     spec.threads = threads;
     LutEvaluator lut(p, spec);
-    ms.push_back(lut.multiple_scattering().rgba);
+    ms.push_back(lut.multiple_scattering().rgba);  // all three parts
     sky.push_back(lut.sky_view(p.bottom_radius_m + 1500.0, 0.3, true).multiple_rgba);
   }
   EXPECT_TRUE(same_bytes(ms[0], ms[1]) && same_bytes(ms[0], ms[2]));
@@ -52,7 +53,7 @@ TEST(Lut, TablesAreTheSameBytesForAnyThreadCount) {
 
 TEST(Lut, MultipleScatteringIsNeverNegativeAndOnlyAddsLight) {
   const LutEvaluator& lut = earth_lut();
-  const auto& ms = lut.multiple_scattering().rgba;
+  const auto& ms = lut.multiple_scattering().psi;
   float max_value = 0.0f;
   for (float v : ms) {
     ASSERT_TRUE(std::isfinite(v));
@@ -60,6 +61,7 @@ TEST(Lut, MultipleScatteringIsNeverNegativeAndOnlyAddsLight) {
     max_value = std::max(max_value, v);
   }
   EXPECT_GT(max_value, 0.0f);
+  for (float v : lut.multiple_scattering().rgba) ASSERT_TRUE(std::isfinite(v));  // ln Psi, shares, moments
   for (ViewClass c : {ViewClass::daylight_off_plane, ViewClass::twilight_off_plane, ViewClass::terrain_low_sun})
     for (const ViewRow& row : make_view_rows(preset("earth"), c, 12, 3)) {
       LutResult single = earth_lut().evaluate_ray(row.r_m, row.mu, row.mu_s, row.nu, row.d_m, false);
@@ -227,4 +229,52 @@ TEST(Lut, PerChannelMieAsymmetry) {
   LutResult va = la.evaluate_ray(r, mu, mu_s, nu, -1.0, false), vb = lb.evaluate_ray(r, mu, mu_s, nu, -1.0, false);
   EXPECT_NEAR(vb.mie.r, va.mie.r, 1e-6 * va.mie.r);
   EXPECT_GT(vb.mie.b, 1.5 * va.mie.b);
+}
+
+// Multiple scattering with the second order's shape (LutSpec::multiple_scattering_anisotropy,
+// the default) against the Monte Carlo path tracer on Earth: noon views horizontal and up,
+// low-sun views, a twilight view. The total within 5 % + 3 standard errors on each (measured
+// with bench_lut_multiple, 40000 paths: at most 3.3 % at noon and 2.7 % at low sun, twice
+// rounded up); and closer, over the rows, than Hillaire's isotropic closure (noon 3.6 %,
+// low sun 7 % at most there). The Legendre moments of the phases are right: Rayleigh's
+// are 0 and 1/10, Cornette-Shanks's chi_1 is its mean cosine 3 g (4 + g^2) / (5 (2 + g^2)).
+TEST(Lut, MultipleScatteringFollowsTheMonteCarloOnEarth) {
+  for (double g : {0.0, 0.5, 0.8, -0.3}) {
+    glm::dvec2 chi = mie_legendre_moments(g);
+    EXPECT_NEAR(chi.x, 3.0 * g * (4.0 + g * g) / (5.0 * (2.0 + g * g)), 1e-6) << "g " << g;
+  }
+  EXPECT_NEAR(mie_legendre_moments(0.0).y, 0.1, 1e-6);  // Cornette-Shanks at g = 0 is Rayleigh
+  AtmosphereParameters p = preset("earth");
+  LutSpec iso_spec;
+  iso_spec.multiple_scattering_anisotropy = false;
+  LutEvaluator iso(p, iso_spec);
+  MonteCarloOptions mo;
+  mo.samples = 20000;
+  MonteCarloReference mc(p, mo);
+  struct Row {
+    double h, mu, mu_s, nu;
+  };
+  const Row rows[] = {{9574, 0.134, 0.782, -0.311}, {629, 0.957, 0.756, 0.664}, {349, 0.074, 0.951, 0.279},
+                      {8089, 0.100, 0.014, 0.813}, {4136, -0.017, 0.0005, 0.337}, {6407, 0.648, -0.005, -0.386}};
+  double err_shape = 0.0, err_iso = 0.0;
+  std::uint64_t index = 0;
+  for (const Row& row : rows) {
+    const double r = p.bottom_radius_m + row.h;
+    LutResult a = earth_lut().evaluate_ray(r, row.mu, row.mu_s, row.nu, -1.0, true);
+    LutResult b = iso.evaluate_ray(r, row.mu, row.mu_s, row.nu, -1.0, true);
+    MonteCarloResult m = mc.evaluate(r, row.mu, row.mu_s, row.nu, kWholeRay, index++);
+    for (int k = 0; k < 3; ++k) {
+      const double truth = m.rayleigh[k] + m.mie[k] + m.multiple[k];
+      const double shaped = a.rayleigh[k] + a.mie[k] + a.multiple[k];
+      const double isotropic = b.rayleigh[k] + b.mie[k] + b.multiple[k];
+      EXPECT_GE(a.multiple[k], 0.0);
+      EXPECT_NEAR(shaped, truth, 0.05 * truth + 3.0 * m.stderr_total[k])
+          << "h " << row.h << " mu " << row.mu << " mu_s " << row.mu_s << " channel " << k;
+      err_shape += std::abs(shaped - truth) / truth;
+      err_iso += std::abs(isotropic - truth) / truth;
+    }
+  }
+  std::printf("Earth, lut against the Monte Carlo, mean relative error: %.2f %% with the shape, %.2f %% isotropic\n",
+              100.0 * err_shape / 18.0, 100.0 * err_iso / 18.0);
+  EXPECT_LT(err_shape, err_iso);
 }

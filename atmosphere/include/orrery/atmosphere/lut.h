@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "orrery/atmosphere/parameters.h"
@@ -27,6 +28,8 @@ struct LutSpec {
   int space_steps = 24;      // the same for the sky seen from outside the atmosphere (one march
                              // per pixel from where the ray enters: 12 left it 0.45 % off)
   int multiple_scattering_steps = 6;  // the same for the multiple-scattering table's rays
+  bool multiple_scattering_anisotropy = true;  // the second order's angular shape (false:
+                                               // Hillaire's isotropic closure, one lookup a node)
   int aerial_slices = 32;    // depth slices of the aerial-perspective volume
   int aerial_steps = 4;      // the renderer's nodes per slice piece (one march per froxel column)
   int aerial_width = 32, aerial_height = 32;  // its froxels across the screen (the renderer's;
@@ -40,13 +43,21 @@ std::optional<std::string> lut_spec_error(const LutSpec& spec);
 // to the farthest terrain it can see, its horizon plus the horizon of a 10 km summit beyond.
 double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude_m);
 
-// Psi_ms (radiance per unit sun irradiance of all orders >= 2, isotropic) over x = sun
-// angle (mu_s linear over [-1, 1]) and y = height (linear), RGBA32F (alpha unused).
+// Psi_ms (radiance per unit sun irradiance and scattering coefficient of all orders >= 2)
+// over x = sun angle (multiple_scattering_u in lut.glsl: crowded at the horizon) and
+// y = height (linear), with the second order's angular shape. rgba: the GPU's texture,
+// 3 size_s x size_h RGBA32F, three parts side by side: [ln Psi_ms, n_xz | L_2 / Psi_ms, 0 |
+// f_z, f_x, n_zz, n_xx] (lut.glsl, multiple_scattering_toward); psi: Psi_ms itself, size_s x
+// size_h RGBA (alpha 0).
 struct MultipleScatteringTable {
   int size_s = 0, size_h = 0;
   std::vector<float> rgba;
+  std::vector<float> psi;
   std::uint64_t key = 0;
 };
+// The Legendre moments chi_1, chi_2 of the Cornette-Shanks phase of asymmetry g (the
+// multiple scattering's Mie anisotropy; lut.glsl's atmosphere_mie_legendre_1, _2).
+glm::dvec2 mie_legendre_moments(double g);
 // Depends on the extinction, scattering, radii, ground albedo, the Mie asymmetry (its first
 // scattering uses the real phase), the sun's size, the transmittance table and its own
 // size and steps; not on the sun's direction or irradiance.
