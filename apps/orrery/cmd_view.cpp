@@ -12,15 +12,20 @@ namespace {
 const char* kUsage =
     "usage: orrery view [SCRIPT.lua] [--planet earth|earth-paper|mars] [--width W --height H]\n"
     "                   [--out DIR] [--commands FILE] [--frames N] [--fixed-step]\n"
+    "                   [--ms-shape on|off]\n"
     "Opens a window over the engine with a console, a parameter panel and stats.\n"
     "SCRIPT.lua plays in real time (pause and step from the Stats window or the console).\n"
     "--commands FILE feeds one console line per frame, as if typed (':' lines are viewer\n"
     "commands, ':help' lists them); --frames N closes after N frames; --out DIR receives\n"
     "screenshots (F12, the Screenshot button or ':screenshot FILE.png').\n"
-    "--data-path DIR searches DIR first for data files.\n";
+    "--data-path DIR searches DIR first for data files.\n"
+    "--ms-shape on|off: the lut method's multiple scattering with its second order's angular\n"
+    "shape (on: as orrery render and orrery eval, within ~2 % of the Monte Carlo on Earth) or\n"
+    "Hillaire's isotropic closure (off, the default here: ~10 % faster from orbit on llvmpipe,\n"
+    "1-2 % less exact).\n";
 
 int run_view(const std::vector<std::string>& argv) {
-  Args args(argv, {"planet", "width", "height", "out", "commands", "frames"}, {"fixed-step"}, 1);
+  Args args(argv, {"planet", "width", "height", "out", "commands", "frames", "ms-shape"}, {"fixed-step"}, 1);
   if (args.help()) {
     std::fputs(kUsage, stdout);
     return kOk;
@@ -35,6 +40,10 @@ int run_view(const std::vector<std::string>& argv) {
   o.commands = args.value_or("commands", "");
   o.max_frames = static_cast<int>(args.integer("frames", 0, 0, 100000000));
   o.fixed_step = args.flag("fixed-step");
+  const std::string ms_shape = args.value_or("ms-shape", "off");  // the frame rate first
+  if (ms_shape != "on" && ms_shape != "off")
+    throw UsageError{"--ms-shape '" + ms_shape + "' is not one of on, off"};
+  o.multiple_scattering_shape = ms_shape == "on";
   if (!args.positional().empty()) o.script = args.positional()[0];
   o.configure_engine = [&args](Engine& engine) {  // the window shows table progress itself
     apply_data_path(args, engine.data_path());

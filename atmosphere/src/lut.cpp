@@ -92,7 +92,7 @@ double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude
 std::uint64_t multiple_scattering_key(const AtmosphereParameters& p, const TransmittanceTable& transmittance,
                                       const LutSpec& spec) {
   Hasher h;
-  h.str("multiple-scattering").value(4).value(transmittance.key);
+  h.str("multiple-scattering").value(5).value(transmittance.key);
   hash_fields(h, p, kMultipleScatteringTable);  // g: the first scattering's phase; the ground's bounce
   h.value(spec.multiple_scattering_s).value(spec.multiple_scattering_h).value(spec.multiple_scattering_steps);
   return h.digest();
@@ -139,7 +139,7 @@ void setup(glsl::LutShader& s, const AtmosphereParameters& p, const Transmittanc
   s.atmosphere_multiple_scattering_anisotropy = anisotropy ? 1 : 0;
   if (ms) {
     s.atmosphere_multiple_scattering_size = {ms->size_s, ms->size_h};
-    s.atmosphere_multiple_scattering = {ms->rgba.data(), 3 * ms->size_s, ms->size_h, 4};
+    s.atmosphere_multiple_scattering = {ms->rgba.data(), 2 * ms->size_s, ms->size_h, 4};
   }
 }
 
@@ -165,7 +165,7 @@ MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
   table.key = multiple_scattering_key(p, t, spec);
   const std::size_t n = static_cast<std::size_t>(table.size_s) * table.size_h;
   table.psi.assign(n * 4, 0.0f);
-  table.rgba.assign(n * 3 * 4, 0.0f);
+  table.rgba.assign(n * 2 * 4, 0.0f);
   if (p.empty()) return table;
   const double rb = p.bottom_radius_m, rt = p.top_radius_m;
   // The ground's first-order sky light (a 1D table of the sun cosine at the ground, for the
@@ -177,7 +177,7 @@ MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
   });
   shader.atmosphere_ground_sky_irradiance = {ground_sky.data(), kGroundSky, 4};
   shader.atmosphere_ground_transfer = shader.ground_transfer_mean();
-  const int w = 3 * table.size_s;
+  const int w = 2 * table.size_s;
   parallel_for(static_cast<std::size_t>(table.size_h), spec.threads, [&](std::size_t j) {
     // Texel centres of multiple_scattering_uv: u over multiple_scattering_u(mu_s), v = height (linear).
     double u_h = table.size_h > 1 ? double(j) / double(table.size_h - 1) : 0.0;
@@ -190,10 +190,9 @@ MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
       put(table.psi, texel, m.psi);
       const glm::vec3 log_psi = glm::log(glm::max(m.psi, glm::vec3(1e-30f)));  // 0 -> e^-69
       float* row = table.rgba.data() + j * static_cast<std::size_t>(w) * 4;
-      const float parts[3][4] = {{log_psi.x, log_psi.y, log_psi.z, m.n_xz},
-                                 {m.second.x, m.second.y, m.second.z, 0.0f},
-                                 {m.moments.x, m.moments.y, m.moments.z, m.moments.w}};
-      for (int k = 0; k < 3; ++k)
+      const float parts[2][4] = {{log_psi.x, log_psi.y, log_psi.z, m.m_xz},
+                                 {m.shape.x, m.shape.y, m.shape.z, m.shape.w}};
+      for (int k = 0; k < 2; ++k)
         for (int c = 0; c < 4; ++c) row[(static_cast<std::size_t>(k) * table.size_s + i) * 4 + c] = parts[k][c];
     }
   });

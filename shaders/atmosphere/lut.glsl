@@ -21,7 +21,7 @@
 //   vec3  atmosphere_mie_g;                   Cornette-Shanks asymmetry per channel
 //   int   atmosphere_multiple_scattering_on;  0: single scattering only (a shader compiled with
 //                                             LUT_NO_MULTIPLE_SCATTERING has none at all)
-//   ivec2 atmosphere_multiple_scattering_size;  (sun angle, height) texels of each of its 3 parts
+//   ivec2 atmosphere_multiple_scattering_size;  (sun angle, height) texels of each of its 2 parts
 //   int   atmosphere_multiple_scattering_anisotropy;  1: the second order's angular shape (the
 //                                             CPU's switch; a shader compiled with
 //                                             LUT_MS_ISOTROPIC reads Psi_ms alone)
@@ -30,9 +30,9 @@
 //   int   lut_steps;                          nodes per monotone piece of a ray (>= 2)
 //   ivec2 sky_view_size;                      (azimuth, zenith) texels; zenith even
 // Samplers (GL_LINEAR, GL_CLAMP_TO_EDGE, RGBA32F):
-//   sampler2D atmosphere_multiple_scattering;  three parts side by side, each x = sun angle
+//   sampler2D atmosphere_multiple_scattering;  two parts side by side, each x = sun angle
 //                                             (sqrt-crowded at the horizon), y = height:
-//                                             [ln Psi_ms, n_xz | L_2 / Psi_ms, - | f_z, f_x, n_zz, n_xx]
+//                                             [ln Psi_ms, m_xz | g_z, g_x, m_zz, m_xx]
 //   sampler2D sky_view_rayleigh, sky_view_mie, sky_view_multiple;  x = azimuth, y = zenith
 // Radiance is per unit sun irradiance (1/sr), as in evaluate.glsl.
 
@@ -129,7 +129,7 @@ vec2 lut_exp_interval(float fa, float fb, float k, float h) {
 // as its logarithm, so that the lookup between two texels of a falling exponential is not
 // their linear mean (linear in mu_s over [-1, 1] and linear in value, a twilight sky was up to
 // 2x too bright in its multiple part, the sun at the horizon 15 %; BENCHMARKS.md). y: height,
-// linear. The three parts lie side by side in one texture (one texture unit for a host); a
+// linear. The two parts lie side by side in one texture (one texture unit for a host); a
 // lookup stays between the texel centres of its own part, so parts never blend.
 float multiple_scattering_u(float mu_s) {
   float m = clamp_cosine(mu_s);
@@ -142,7 +142,7 @@ float multiple_scattering_mu_s(float u) {  // the inverse: a texel's sun cosine
 vec2 multiple_scattering_uv(float r, float mu_s, int part) {
   float u_h = clamp((r - atmosphere_bottom_radius_m) / (atmosphere_top_radius_m - atmosphere_bottom_radius_m), 0.0f, 1.0f);
   float u = (float(part) + texel_coord(clamp(multiple_scattering_u(mu_s), 0.0f, 1.0f),
-                                       atmosphere_multiple_scattering_size.x)) / 3.0f;
+                                       atmosphere_multiple_scattering_size.x)) / 2.0f;
   return vec2(u, texel_coord(u_h, atmosphere_multiple_scattering_size.y));
 }
 
@@ -155,7 +155,11 @@ vec2 multiple_scattering_uv(float r, float mu_s, int part) {
 // phase with Legendre moments chi_l scatters it into the view direction v as
 //   J(v) / J_iso = 1 + 3 chi_1 f . v + (5 chi_2 / 2) (3 v.n.v - 1) + (higher l, dropped).
 // Rayleigh: chi_1 = 0, chi_2 = 1 / 10, exact. Cornette-Shanks Mie: its own chi_1, chi_2
-// (uniforms), the series cut after l = 2 and clamped at 0. The orders >= 3 stay isotropic.
+// (uniforms), the series cut after l = 2. The orders >= 3 stay isotropic, so with s = L_2 /
+// Psi_ms (the second order's share; one for the three channels, their sums' ratio: per
+// channel measured the same) the table holds g = s f and the traceless m = s (3 n - I)
+// (m_yy = -m_zz - m_xx; v.v = 1 turns s (3 v.n.v - 1) into v.m.v), and
+//   Psi(v) = Psi_ms (1 + 3 chi_1 g.v + (5 chi_2 / 2) v.m.v), clamped at 0.
 // mu_v: the view direction's zenith cosine at the point (along the ray, away from the
 // viewer); nu: its cosine with the sun.
 struct LutMultiple {
@@ -179,21 +183,17 @@ LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu
 #endif
   if (atmosphere_multiple_scattering_anisotropy == 0) return o;
   vec4 b = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 1), 0.0f);
-  vec4 c = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 2), 0.0f);
-  vec3 l2 = psi * vec3(b);  // the second order's part of Psi_ms
   float m_s = clamp_cosine(mu_s);
   float mu = clamp_cosine(mu_v);
   float sin_s = safe_sqrt((1.0f - m_s) * (1.0f + m_s));
   float vx = sin_s > 1e-4f ? clamp((nu - mu * m_s) / sin_s, -1.0f, 1.0f) : 0.0f;
   float vy2 = max(1.0f - mu * mu - vx * vx, 0.0f);
-  float n_xz = a.w, f_z = c.x, f_x = c.y, n_zz = c.z, n_xx = c.w;
-  float vnv = n_zz * mu * mu + n_xx * vx * vx + (1.0f - n_zz - n_xx) * vy2 + 2.0f * n_xz * mu * vx;
-  float p2 = 3.0f * vnv - 1.0f;
-  float fv = f_z * mu + f_x * vx;
-  vec3 k_mie = max(vec3(1.0f) + 3.0f * fv * atmosphere_mie_legendre_1 + 2.5f * p2 * atmosphere_mie_legendre_2,
-                   vec3(0.0f));
-  o.rayleigh = max(psi + l2 * (0.25f * p2), vec3(0.0f));
-  o.mie = max(psi + l2 * (k_mie - vec3(1.0f)), vec3(0.0f));
+  float m_xz = a.w, g_z = b.x, g_x = b.y, m_zz = b.z, m_xx = b.w;
+  float vmv = m_zz * mu * mu + m_xx * vx * vx - (m_zz + m_xx) * vy2 + 2.0f * m_xz * mu * vx;
+  float gv = g_z * mu + g_x * vx;
+  o.rayleigh = psi * max(1.0f + 0.25f * vmv, 0.0f);
+  o.mie = psi * max(vec3(1.0f) + 3.0f * gv * atmosphere_mie_legendre_1 + 2.5f * vmv * atmosphere_mie_legendre_2,
+                    vec3(0.0f));
   return o;
 }
 
@@ -385,8 +385,8 @@ vec3 lut_mie_phase(float nu) {
 //    with the real phase functions, and where the direction meets the ground, the ground as a
 //    Lambert reflector of atmosphere_ground_albedo under the sun and under the first-order
 //    sky (atmosphere_ground_sky_irradiance, a 1D table of the sun cosine at the ground);
-//  - L_2 = its mean (isotropic second scattering) and its moments f and n (see
-//    multiple_scattering_toward);
+//  - L_2 = its mean (isotropic second scattering) and its moments f and n, stored as g and
+//    m (see multiple_scattering_toward);
 //  - the transfer f_ms: the mean of the light a unit isotropic source sends back, the
 //    ground's bounce of it included (atmosphere_ground_transfer: the cosine-weighted mean at
 //    the ground); Psi_ms = L_2 / (1 - f_ms) sums every further order.
@@ -395,10 +395,9 @@ vec3 lut_mie_phase(float nu) {
 // were 10 % low and views up 10-27 % high (BENCHMARKS.md).
 #ifdef ORRERY_CPU
 struct LutMultipleTexel {
-  vec3 psi;        // Psi_ms
-  vec3 second;     // L_2 / Psi_ms
-  vec4 moments;    // f_z, f_x, n_zz, n_xx (shared by the channels: their sum's moments)
-  float n_xz;
+  vec3 psi;       // Psi_ms
+  vec4 shape;     // g_z, g_x, m_zz, m_xx (multiple_scattering_toward; shared by the channels)
+  float m_xz;
 };
 // The ground's irradiance from the first-order sky (per unit sun irradiance) for the sun at
 // zenith cosine mu_s: the upper hemisphere of single-scattered radiance, cosine weighted,
@@ -476,10 +475,13 @@ LutMultipleTexel multiple_scattering_texel(float r, float h, float mu_s) {
   vec3 l2 = e * p_u;
   vec3 psi = l2 / max(vec3(1.0f) - f_ms, vec3(1e-3f));
   o.psi = psi;
-  o.second = vec3(psi.x > 0.0f ? l2.x / psi.x : 1.0f, psi.y > 0.0f ? l2.y / psi.y : 1.0f, psi.z > 0.0f ? l2.z / psi.z : 1.0f);
-  float inv = e_sum > 0.0f ? 1.0f / e_sum : 0.0f;
-  o.moments = vec4(fz * inv, fx * inv, e_sum > 0.0f ? mzz * inv : 1.0f / 3.0f, e_sum > 0.0f ? mxx * inv : 1.0f / 3.0f);
-  o.n_xz = mxz * inv;
+  float psi_sum = psi.x + psi.y + psi.z;
+  float share = psi_sum > 0.0f ? (l2.x + l2.y + l2.z) / psi_sum : 0.0f;  // s = L_2 / Psi_ms
+  float k = e_sum > 0.0f ? share / e_sum : 0.0f;  // s / E: f and n from F and M
+  // g = s f; m = s (3 n - I), so m_zz = s (3 n_zz - 1), m_xx = s (3 n_xx - 1), m_xz = 3 s n_xz.
+  o.shape = vec4(k * fz, k * fx, 3.0f * k * mzz - (e_sum > 0.0f ? share : 0.0f),
+                 3.0f * k * mxx - (e_sum > 0.0f ? share : 0.0f));
+  o.m_xz = 3.0f * k * mxz;
   return o;
 }
 #endif

@@ -54,6 +54,7 @@ class Viewer {
     engine_.service<atmosphere::AtmosphereTables>().asynchronous = true;
     render::RendererOptions ro;
     ro.measure_passes = true;  // per-pass times for the Stats window
+    ro.lut.multiple_scattering_anisotropy = options_.multiple_scattering_shape;
     ro.exposure_clock = options_.fixed_step ? render::RendererOptions::ExposureClock::simulation
                                             : render::RendererOptions::ExposureClock::wall;
     renderer_ = std::make_unique<render::Renderer>(engine_, *window_, ro);

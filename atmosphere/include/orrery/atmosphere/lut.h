@@ -28,8 +28,8 @@ struct LutSpec {
   int space_steps = 24;      // the same for the sky seen from outside the atmosphere (one march
                              // per pixel from where the ray enters: 12 left it 0.45 % off)
   int multiple_scattering_steps = 6;  // the same for the multiple-scattering table's rays
-  bool multiple_scattering_anisotropy = true;  // the second order's angular shape (false:
-                                               // Hillaire's isotropic closure, one lookup a node)
+  bool multiple_scattering_anisotropy = true;  // the second order's angular shape (two lookups
+                                               // a node; false: Hillaire's isotropic closure, one)
   int aerial_slices = 32;    // depth slices of the aerial-perspective volume
   int aerial_steps = 4;      // the renderer's nodes per slice piece (one march per froxel column)
   int aerial_width = 32, aerial_height = 32;  // its froxels across the screen (the renderer's;
@@ -46,9 +46,9 @@ double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude
 // Psi_ms (radiance per unit sun irradiance and scattering coefficient of all orders >= 2)
 // over x = sun angle (multiple_scattering_u in lut.glsl: crowded at the horizon) and
 // y = height (linear), with the second order's angular shape. rgba: the GPU's texture,
-// 3 size_s x size_h RGBA32F, three parts side by side: [ln Psi_ms, n_xz | L_2 / Psi_ms, 0 |
-// f_z, f_x, n_zz, n_xx] (lut.glsl, multiple_scattering_toward); psi: Psi_ms itself, size_s x
-// size_h RGBA (alpha 0).
+// 2 size_s x size_h RGBA32F, two parts side by side: [ln Psi_ms, m_xz | g_z, g_x, m_zz,
+// m_xx] (lut.glsl, multiple_scattering_toward); psi: Psi_ms itself, size_s x size_h RGBA
+// (alpha 0).
 struct MultipleScatteringTable {
   int size_s = 0, size_h = 0;
   std::vector<float> rgba;
