@@ -116,8 +116,10 @@ struct Renderer::Impl {
   }
 
   const gl::Program& program(const std::string& vs, const std::string& fs, const std::string& variant_defines = "") {
-    // lut with Hillaire's isotropic closure: the moments' lookups compiled out everywhere.
-    const std::string defines = variant_defines + (options.lut.multiple_scattering_anisotropy ? "" : "#define LUT_MS_ISOTROPIC 1\n");
+    // lut with Hillaire's isotropic closure, specialised: the shape's lookup compiled out
+    // everywhere (else the uniform atmosphere_multiple_scattering_anisotropy switches it).
+    const bool isotropic = !options.lut.multiple_scattering_anisotropy && options.specialise_effects;
+    const std::string defines = variant_defines + (isotropic ? "#define LUT_MS_ISOTROPIC 1\n" : "");
     std::string key = vs + "|" + fs + "|" + defines;
     auto it = programs.find(key);
     if (it == programs.end()) {
@@ -700,6 +702,9 @@ struct Renderer::Impl {
     std::string how = aerial_on ? "drawn: sky and planet once per pixel, aerial perspective from the volume"
                                 : "drawn: sky and planet once per pixel, one march per planet pixel";
     if (!multiple) how += options.specialise_effects ? "; multiple scattering compiled out" : "; multiple scattering off";
+    else if (!options.lut.multiple_scattering_anisotropy)
+      how += options.specialise_effects ? "; the multiple scattering's shape compiled out (isotropic)"
+                                        : "; the multiple scattering's shape off (isotropic)";
     stats.pass_reasons["shade"] = how;
     stats.pass_reasons["sky"] = "drawn in the shade pass (lut: sky and ground shaded once per pixel)";
     finish_pass("shade", t0);
@@ -868,7 +873,9 @@ struct Renderer::Impl {
       std::string effects = "rayleigh";
       if (glm::length(atmo.mie.scattering) > 0.0 || glm::length(atmo.mie.extinction) > 0.0) effects += " mie";
       if (atmo.absorption.enabled && glm::length(atmo.absorption.extinction) > 0.0) effects += " absorption";
-      if (mode == AtmosphereMethod::lut && multiple) effects += " multiple_scattering";
+      if (mode == AtmosphereMethod::lut && multiple)
+        effects += options.lut.multiple_scattering_anisotropy ? " multiple_scattering multiple_scattering_shape"
+                                                              : " multiple_scattering";
       stats.pass_reasons["effects"] = effects;
     } else {
       stats.pass_reasons["effects"] = has_atmosphere ? "none: the atmosphere's tables are not built"

@@ -352,6 +352,48 @@ TEST(GpuCpuLut, SpecialisedVariantsRenderWhatTheGeneralOneDid) {
   }
 }
 
+// The multiple scattering's shape (LutSpec::multiple_scattering_anisotropy): off and
+// specialised (LUT_MS_ISOTROPIC compiles its lookup out) renders what the general shader
+// renders with the uniform off; on, the image differs (it changes the sky by a few per cent)
+// and the stats name the effect.
+TEST(GpuCpuLut, MultipleScatteringShapeVariantAndSwitch) {
+  const scene::CameraPose pose{45.0, 7.0, 1500.0, 90.0, 5.0, 70.0};
+  std::vector<float> img[3];
+  std::string effects[3], shade[3];
+  for (int run = 0; run < 3; ++run) {  // 0: shape off, general; 1: off, specialised; 2: on
+    test::gl_context().make_current();
+    Engine engine;
+    scene::create_planet(engine, "earth", {true, false});
+    scene::create_camera(engine, pose);
+    scene::set_sun_zenith_azimuth(engine, 80.0, 100.0);
+    engine.update(0);
+    render::RendererOptions opt;
+    opt.method = render::AtmosphereMethod::lut;
+    opt.force_sphere = true;
+    opt.lut.multiple_scattering_anisotropy = run == 2;
+    opt.specialise_effects = run != 0;
+    render::Renderer r(engine, test::gl_context(), opt);
+    r.set_tables_override(tables());
+    r.draw(40, 30);
+    img[run] = r.read_hdr().rgba;
+    effects[run] = engine.last_stats().pass_reasons.at("effects");
+    shade[run] = engine.last_stats().pass_reasons.at("shade");
+  }
+  ASSERT_EQ(img[0].size(), img[1].size());
+  double same = 0, changed = 0;
+  for (std::size_t i = 0; i < img[0].size(); ++i) {
+    if (std::abs(img[0][i]) <= 1e-9) continue;
+    same = std::max(same, std::abs(double(img[1][i]) - img[0][i]) / std::abs(img[0][i]));
+    changed = std::max(changed, std::abs(double(img[2][i]) - img[0][i]) / std::abs(img[0][i]));
+  }
+  EXPECT_LE(same, 1e-4);
+  EXPECT_GE(changed, 1e-3);
+  EXPECT_NE(shade[1].find("shape compiled out"), std::string::npos) << shade[1];
+  EXPECT_NE(shade[0].find("shape off"), std::string::npos) << shade[0];
+  EXPECT_NE(effects[2].find("multiple_scattering_shape"), std::string::npos) << effects[2];
+  EXPECT_EQ(effects[0].find("multiple_scattering_shape"), std::string::npos) << effects[0];
+}
+
 // A shader variant that fails to compile (here: a broken lut_shade.frag from
 // ORRERY_SHADER_DIR) is a clear error naming the file and line, and the frame falls back to
 // the last method that drew (first frame: tables), saying so; never a black frame.
