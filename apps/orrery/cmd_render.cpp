@@ -80,7 +80,7 @@ int run_render(const std::vector<std::string>& argv) {
   const std::string ms_shape = args.value_or("ms-shape", "on");
   if (ms_shape != "on" && ms_shape != "off")
     throw UsageError{"--ms-shape '" + ms_shape + "' is not one of on, off"};
-  options.lut.multiple_scattering_anisotropy = ms_shape == "on";
+  options.lut.multiple_scattering_shape = ms_shape == "on";
   options.force_sphere = args.flag("sphere");
   options.view_samples = static_cast<int>(args.integer("view-samples", 32, 1, 4096));
   options.light_samples = static_cast<int>(args.integer("light-samples", 8, 1, 4096));

@@ -36,7 +36,7 @@ struct LutUniforms {
   vec3 atmosphere_mie_g{0.0f};
   int atmosphere_multiple_scattering_on = 0;
   ivec2 atmosphere_multiple_scattering_size{0};
-  int atmosphere_multiple_scattering_anisotropy = 1;
+  int atmosphere_multiple_scattering_shape = 1;
   vec3 atmosphere_mie_legendre_1{0.0f}, atmosphere_mie_legendre_2{0.0f};
   vec3 atmosphere_ground_transfer{0.0f};  // the table's build only
   int lut_steps = 12;
@@ -136,7 +136,7 @@ void setup(glsl::LutShader& s, const AtmosphereParameters& p, const Transmittanc
   }
   s.lut_steps = steps;
   s.atmosphere_multiple_scattering_on = ms ? 1 : 0;
-  s.atmosphere_multiple_scattering_anisotropy = anisotropy ? 1 : 0;
+  s.atmosphere_multiple_scattering_shape = anisotropy ? 1 : 0;
   if (ms) {
     s.atmosphere_multiple_scattering_size = {ms->size_s, ms->size_h};
     s.atmosphere_multiple_scattering = {ms->rgba.data(), 2 * ms->size_s, ms->size_h, 4};
@@ -158,7 +158,7 @@ MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
                                                   const LutSpec& spec) {
   if (auto problem = lut_spec_error(spec)) throw Error("multiple-scattering table: " + *problem);
   glsl::LutShader shader;
-  setup(shader, p, t, nullptr, spec.multiple_scattering_steps, spec.multiple_scattering_anisotropy);
+  setup(shader, p, t, nullptr, spec.multiple_scattering_steps, spec.multiple_scattering_shape);
   MultipleScatteringTable table;
   table.size_s = spec.multiple_scattering_s;
   table.size_h = spec.multiple_scattering_h;
@@ -230,8 +230,8 @@ LutEvaluator::LutEvaluator(const AtmosphereParameters& params, const Transmittan
   auto t0 = std::chrono::steady_clock::now();
   impl_->ms = build_multiple_scattering(params, impl_->transmittance, spec);
   impl_->ms_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  setup(impl_->single, params, impl_->transmittance, nullptr, spec.steps, spec.multiple_scattering_anisotropy);
-  setup(impl_->multiple, params, impl_->transmittance, &impl_->ms, spec.steps, spec.multiple_scattering_anisotropy);
+  setup(impl_->single, params, impl_->transmittance, nullptr, spec.steps, spec.multiple_scattering_shape);
+  setup(impl_->multiple, params, impl_->transmittance, &impl_->ms, spec.steps, spec.multiple_scattering_shape);
 }
 LutEvaluator::~LutEvaluator() = default;
 

@@ -3,7 +3,7 @@
 // scattering is off, and by how much. Not a test.
 //   bench_lut_multiple [--samples N] [--rows N] [--planet earth|mars|both] [--ms-size S H]
 //                      [--ms-steps N] [--albedo A] [--isotropic]
-// (--isotropic: Hillaire's isotropic closure, LutSpec::multiple_scattering_anisotropy off;
+// (--isotropic: Hillaire's isotropic closure, LutSpec::multiple_scattering_shape off;
 // BENCH_VERBOSE=1 prints each row's green values)
 // Prints one line per row (the worst resolved channel's relative error of the multiple
 // part and of the total) and a table per class: median / max of both.
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     } else if (a == "--albedo") {
       albedo = std::atof(value().c_str());
     } else if (a == "--ms-steps") spec.multiple_scattering_steps = std::atoi(value().c_str());
-    else if (a == "--isotropic") spec.multiple_scattering_anisotropy = false;
+    else if (a == "--isotropic") spec.multiple_scattering_shape = false;
     else {
       std::fprintf(stderr, "unknown option %s\nusage: bench_lut_multiple [--samples N] [--rows N] [--planet earth|mars|both] [--ms-size S H] [--ms-steps N] [--albedo A] [--isotropic]\n",
                    a.c_str());

@@ -67,7 +67,7 @@ int LutGpu::sync(const atmosphere::TableSet& tables) {
 }
 
 bool LutGpu::update_sky_view(const gl::Program& program, double r_m, double altitude_m, double mu_s, int steps) {
-  if (sky_tables_key_ == ms_key_ && r_m == sky_r_ && mu_s == sky_mu_s_) return false;
+  if (sky_tables_key_ == ms_key_ && r_m == sky_r_ && mu_s == sky_mu_s_ && sky_shape_ == shape_) return false;
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, sky_fbo_.id());
   glViewport(0, 0, spec_.sky_view_azimuth, spec_.sky_view_zenith);
   glDisable(GL_DEPTH_TEST);
@@ -82,11 +82,12 @@ bool LutGpu::update_sky_view(const gl::Program& program, double r_m, double alti
   sky_tables_key_ = ms_key_;
   sky_r_ = r_m;
   sky_mu_s_ = mu_s;
+  sky_shape_ = shape_;
   return true;
 }
 
 bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialView& v, int steps) {
-  if (aerial_tables_key_ == ms_key_ && v == aerial_view_) return false;
+  if (aerial_tables_key_ == ms_key_ && v == aerial_view_ && aerial_shape_ == shape_) return false;
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, aerial_fbo_.id());
   glViewport(0, 0, spec_.aerial_width, spec_.aerial_height);
   glDisable(GL_DEPTH_TEST);
@@ -104,6 +105,7 @@ bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialV
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);  // the shade pass samples what was stored
   aerial_tables_key_ = ms_key_;
   aerial_view_ = v;
+  aerial_shape_ = shape_;
   return true;
 }
 
@@ -118,14 +120,15 @@ void LutGpu::bind_aerial_perspective(const gl::Program& prog) const {
 }
 
 void LutGpu::bind(const gl::Program& prog, int steps, bool multiple) const {
-  set_uniforms([&](const char* n) { return prog.uniform(n); }, steps, multiple, kMultipleScatteringUnit, kSkyViewUnit);
+  set_uniforms([&](const char* n) { return prog.uniform(n); }, steps, multiple, shape_, kMultipleScatteringUnit,
+               kSkyViewUnit);
 }
 
-void LutGpu::bind_host(GLuint program, int ms_unit, int steps, bool multiple) const {
-  set_uniforms([&](const char* n) { return glGetUniformLocation(program, n); }, steps, multiple, ms_unit, -1);
+void LutGpu::bind_host(GLuint program, int ms_unit, int steps, bool multiple, bool shape) const {
+  set_uniforms([&](const char* n) { return glGetUniformLocation(program, n); }, steps, multiple, shape, ms_unit, -1);
 }
 
-void LutGpu::set_uniforms(const std::function<GLint(const char*)>& u, int steps, bool multiple, int ms_unit,
+void LutGpu::set_uniforms(const std::function<GLint(const char*)>& u, int steps, bool multiple, bool shape, int ms_unit,
                           int sky_unit) const {
   const auto& p = params_;
   auto v3 = [&](const char* n, const glm::dvec3& x) { glUniform3f(u(n), float(x.x), float(x.y), float(x.z)); };
@@ -137,7 +140,7 @@ void LutGpu::set_uniforms(const std::function<GLint(const char*)>& u, int steps,
   glUniform3f(u("atmosphere_mie_g"), float(p.mie.g.r), float(p.mie.g.g), float(p.mie.g.b));
   glUniform1i(u("atmosphere_multiple_scattering_on"), multiple ? 1 : 0);
   glUniform2i(u("atmosphere_multiple_scattering_size"), spec_.multiple_scattering_s, spec_.multiple_scattering_h);
-  glUniform1i(u("atmosphere_multiple_scattering_anisotropy"), spec_.multiple_scattering_anisotropy ? 1 : 0);
+  glUniform1i(u("atmosphere_multiple_scattering_shape"), shape ? 1 : 0);
   glUniform3f(u("atmosphere_mie_legendre_1"), mie_legendre_1_.x, mie_legendre_1_.y, mie_legendre_1_.z);
   glUniform3f(u("atmosphere_mie_legendre_2"), mie_legendre_2_.x, mie_legendre_2_.y, mie_legendre_2_.z);
   glUniform1i(u("lut_steps"), steps);

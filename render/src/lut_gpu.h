@@ -55,17 +55,21 @@ class LutGpu {
   void bind(const gl::Program& program, int steps, bool multiple) const;
   // The same for a host's program (Renderer::bind_host_atmosphere), current: the
   // multiple-scattering table on unit ms_unit, no sky-view textures (a host marches).
-  void bind_host(GLuint program, int ms_unit, int steps, bool multiple) const;
+  void bind_host(GLuint program, int ms_unit, int steps, bool multiple, bool shape) const;
   // Whether sync has built the multiple-scattering table (lut.glsl's uniforms are known).
   bool ready() const { return static_cast<bool>(ms_); }
+  // The multiple scattering's second-order shape for what is bound next (the frame's, from
+  // the options and the settings); the per-frame tables are redrawn when it changes.
+  void set_shape(bool on) { shape_ = on; }
   const atmosphere::LutSpec& spec() const { return spec_; }
 
  private:
-  void set_uniforms(const std::function<GLint(const char*)>& location, int steps, bool multiple, int ms_unit,
+  void set_uniforms(const std::function<GLint(const char*)>& location, int steps, bool multiple, bool shape, int ms_unit,
                     int sky_unit) const;
   atmosphere::LutSpec spec_;
   atmosphere::AtmosphereParameters params_;
   glm::vec3 mie_legendre_1_{0.0f}, mie_legendre_2_{0.0f};  // chi_1, chi_2 of the Mie phase (lut.glsl)
+  bool shape_ = true, sky_shape_ = true, aerial_shape_ = true;
   gl::Texture ms_, sky_[3];
   gl::Framebuffer sky_fbo_;
   gl::VertexArray vao_;

@@ -115,10 +115,16 @@ struct Renderer::Impl {
       if (auto* service = engine.try_service<atmosphere::AtmosphereTables>()) service->request_precomputed();
   }
 
+  // This frame's multiple-scattering shape (render_frame sets it first; program() and the
+  // stats read it).
+  bool frame_shape = true;
+  bool shape_allowed(const SceneSettings& s) const {
+    return options.lut.multiple_scattering_shape && s.multiple_scattering_shape;
+  }
   const gl::Program& program(const std::string& vs, const std::string& fs, const std::string& variant_defines = "") {
     // lut with Hillaire's isotropic closure, specialised: the shape's lookup compiled out
-    // everywhere (else the uniform atmosphere_multiple_scattering_anisotropy switches it).
-    const bool isotropic = !options.lut.multiple_scattering_anisotropy && options.specialise_effects;
+    // everywhere (else the uniform atmosphere_multiple_scattering_shape switches it).
+    const bool isotropic = !frame_shape && options.specialise_effects;
     const std::string defines = variant_defines + (isotropic ? "#define LUT_MS_ISOTROPIC 1\n" : "");
     std::string key = vs + "|" + fs + "|" + defines;
     auto it = programs.find(key);
@@ -702,7 +708,7 @@ struct Renderer::Impl {
     std::string how = aerial_on ? "drawn: sky and planet once per pixel, aerial perspective from the volume"
                                 : "drawn: sky and planet once per pixel, one march per planet pixel";
     if (!multiple) how += options.specialise_effects ? "; multiple scattering compiled out" : "; multiple scattering off";
-    else if (!options.lut.multiple_scattering_anisotropy)
+    else if (!frame_shape)
       how += options.specialise_effects ? "; the multiple scattering's shape compiled out (isotropic)"
                                         : "; the multiple scattering's shape off (isotropic)";
     stats.pass_reasons["shade"] = how;
@@ -797,6 +803,9 @@ struct Renderer::Impl {
                                                 settings.atmosphere_method + "': drawn with lut";
     }
     const bool multiple = options.multiple_scattering ? *options.multiple_scattering : settings.multiple_scattering;
+    // The multiple scattering's shape: the options allow it, the settings switch it (live).
+    frame_shape = shape_allowed(settings);
+    lut_gpu.set_shape(frame_shape);
     bool has_atmosphere = !atmo.empty() && method != AtmosphereMethod::none;
 
     double fov = geo::deg_to_rad(cam_c->fov_y_deg), aspect = static_cast<double>(w) / h;
@@ -874,7 +883,7 @@ struct Renderer::Impl {
       if (glm::length(atmo.mie.scattering) > 0.0 || glm::length(atmo.mie.extinction) > 0.0) effects += " mie";
       if (atmo.absorption.enabled && glm::length(atmo.absorption.extinction) > 0.0) effects += " absorption";
       if (mode == AtmosphereMethod::lut && multiple)
-        effects += options.lut.multiple_scattering_anisotropy ? " multiple_scattering multiple_scattering_shape"
+        effects += frame_shape ? " multiple_scattering multiple_scattering_shape"
                                                               : " multiple_scattering";
       stats.pass_reasons["effects"] = effects;
     } else {
@@ -1025,6 +1034,7 @@ struct Renderer::Impl {
     const atmosphere::TableSet* tables = nullptr;  // null: vacuum
     bool lut = false;       // the frame's method is lut: a march along the segment
     bool multiple = false;  // with multiple scattering (lut)
+    bool shape = true;      // its second order's shape (lut)
     atmosphere::AtmosphereParameters params;
     double planet_radius_m = 0.0;
     glm::dvec3 planet_position_m{0.0}, camera_rel_planet{0.0}, sun_direction{0.0, 0.0, 1.0};
@@ -1048,6 +1058,7 @@ struct Renderer::Impl {
       if (h.tables) h.params = h.tables->params;
     }
     h.multiple = options.multiple_scattering ? *options.multiple_scattering : settings.multiple_scattering;
+    h.shape = shape_allowed(settings);
     return h;
   }
   // The lut method's CPU twin for atmosphere_at, rebuilt when its multiple-scattering key
@@ -1086,9 +1097,12 @@ struct Renderer::Impl {
     glm::vec3 pf = cam + rel;
     float r_p = glm::length(pf), mu_s_p = std::clamp(glm::dot(pf, sun) / r_p, -1.0f, 1.0f);
     if (h.lut) {
-      const std::uint64_t key = atmosphere::multiple_scattering_key(h.params, *h.tables->transmittance, options.lut);
+      atmosphere::LutSpec spec = options.lut;
+      spec.multiple_scattering_shape = h.shape;
+      const std::uint64_t key = atmosphere::multiple_scattering_key(h.params, *h.tables->transmittance, spec) ^
+                                (h.shape ? 0x9e3779b97f4a7c15ull : 0ull);
       if (!lut_evaluator || key != lut_evaluator_key) {
-        lut_evaluator = std::make_unique<atmosphere::LutEvaluator>(h.params, *h.tables->transmittance, options.lut);
+        lut_evaluator = std::make_unique<atmosphere::LutEvaluator>(h.params, *h.tables->transmittance, spec);
         lut_evaluator_key = key;
       }
       atmosphere::LutResult l = lut_evaluator->march_segment(glm::length(h.camera_rel_planet), mu, mu_s, nu, d, h.multiple);
@@ -1165,7 +1179,7 @@ struct Renderer::Impl {
         // lut: the multiple-scattering table takes the second unit; the paper's two 3D
         // samplers (unread on this path) share the third, as one sampler type may.
         glUniform1i(u("atmosphere_rayleigh"), first_unit + 2);
-        lut_gpu.bind_host(prog, first_unit + 1, options.lut.steps, h.multiple);
+        lut_gpu.bind_host(prog, first_unit + 1, options.lut.steps, h.multiple, h.shape);
       }
     }
     gl::check_error("Renderer::bind_host_atmosphere");

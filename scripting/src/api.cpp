@@ -277,7 +277,7 @@ void push_string_list(lua_State* L, const std::vector<std::string>& v) {
 void push_stats(lua_State* L) {
   ScriptHost::Impl& h = host_of(L);
   const FrameStats& s = h.engine.last_stats();
-  lua_createtable(L, 0, 16);
+  lua_createtable(L, 0, 17);
   lua_pushinteger(L, static_cast<lua_Integer>(s.frame));
   lua_setfield(L, -2, "frame");
   lua_pushnumber(L, s.sim_time_s);
@@ -296,6 +296,12 @@ void push_stats(lua_State* L) {
     lua_setfield(L, -2, k.c_str());
   }
   lua_setfield(L, -2, "skip_reasons");
+  lua_newtable(L);
+  for (const auto& [k, v] : s.pass_reasons) {  // which passes and effects ran, and why not
+    lua_pushstring(L, v.c_str());
+    lua_setfield(L, -2, k.c_str());
+  }
+  lua_setfield(L, -2, "pass_reasons");
   lua_newtable(L);
   for (const auto& [k, v] : s.counters) {
     lua_pushinteger(L, v);

@@ -361,6 +361,16 @@ ObjectType make_settings_type() {
                         " method has single scattering only (set orrery.settings.atmosphere_method = \"lut\" first)");
     engine_of(L).patch_settings([&](SceneSettings& s) { s.multiple_scattering = v; });
   };
+  Property shape;
+  shape.name = "multiple_scattering_shape";
+  shape.type = PropType::boolean;
+  shape.doc = "the lut method's multiple scattering with its second order's angular shape (true), or Hillaire's "
+              "isotropic closure (false: faster, 1-2 % less exact on Earth); recomputes no table";
+  shape.get = [](lua_State* L, Entity) { lua_pushboolean(L, engine_of(L).settings().multiple_scattering_shape); };
+  shape.set = [](lua_State* L, Entity, int idx) {
+    bool v = lua_toboolean(L, idx);
+    engine_of(L).patch_settings([&](SceneSettings& s) { s.multiple_scattering_shape = v; });
+  };
   Property auto_exposure;
   auto_exposure.name = "auto_exposure";
   auto_exposure.type = PropType::boolean;
@@ -376,6 +386,7 @@ ObjectType make_settings_type() {
   t.properties.push_back(par);
   t.properties.push_back(method);
   t.properties.push_back(multiple);
+  t.properties.push_back(shape);
   t.methods = {{"set", "orrery.settings:set{field = value, ...}", "writes several fields"}};
   return t;
 }

@@ -22,7 +22,7 @@
 //   int   atmosphere_multiple_scattering_on;  0: single scattering only (a shader compiled with
 //                                             LUT_NO_MULTIPLE_SCATTERING has none at all)
 //   ivec2 atmosphere_multiple_scattering_size;  (sun angle, height) texels of each of its 2 parts
-//   int   atmosphere_multiple_scattering_anisotropy;  1: the second order's angular shape (the
+//   int   atmosphere_multiple_scattering_shape;  1: the second order's angular shape (the
 //                                             CPU's switch; a shader compiled with
 //                                             LUT_MS_ISOTROPIC reads Psi_ms alone)
 //   vec3  atmosphere_mie_legendre_1, atmosphere_mie_legendre_2;  Legendre moments chi_1, chi_2
@@ -45,7 +45,7 @@ uniform float atmosphere_ground_albedo;
 uniform vec3 atmosphere_mie_g;
 uniform int atmosphere_multiple_scattering_on;
 uniform ivec2 atmosphere_multiple_scattering_size;
-uniform int atmosphere_multiple_scattering_anisotropy;
+uniform int atmosphere_multiple_scattering_shape;
 uniform vec3 atmosphere_mie_legendre_1;
 uniform vec3 atmosphere_mie_legendre_2;
 uniform int lut_steps;
@@ -181,7 +181,7 @@ LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu
 #if defined(LUT_MS_ISOTROPIC) && !defined(ORRERY_CPU)
   return o;  // a shader variant with Hillaire's isotropic closure (one lookup)
 #endif
-  if (atmosphere_multiple_scattering_anisotropy == 0) return o;
+  if (atmosphere_multiple_scattering_shape == 0) return o;
   vec4 b = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 1), 0.0f);
   float m_s = clamp_cosine(mu_s);
   float mu = clamp_cosine(mu_v);

@@ -231,7 +231,7 @@ TEST(Lut, PerChannelMieAsymmetry) {
   EXPECT_GT(vb.mie.b, 1.5 * va.mie.b);
 }
 
-// Multiple scattering with the second order's shape (LutSpec::multiple_scattering_anisotropy,
+// Multiple scattering with the second order's shape (LutSpec::multiple_scattering_shape,
 // the default) against the Monte Carlo path tracer on Earth: noon views horizontal and up,
 // low-sun views, a twilight view. The total within 5 % + 3 standard errors on each (measured
 // with bench_lut_multiple, 40000 paths: at most 3.3 % at noon and 2.7 % at low sun, twice
@@ -246,7 +246,7 @@ TEST(Lut, MultipleScatteringFollowsTheMonteCarloOnEarth) {
   EXPECT_NEAR(mie_legendre_moments(0.0).y, 0.1, 1e-6);  // Cornette-Shanks at g = 0 is Rayleigh
   AtmosphereParameters p = preset("earth");
   LutSpec iso_spec;
-  iso_spec.multiple_scattering_anisotropy = false;
+  iso_spec.multiple_scattering_shape = false;
   LutEvaluator iso(p, iso_spec);
   MonteCarloOptions mo;
   mo.samples = 20000;

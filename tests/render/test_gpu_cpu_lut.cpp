@@ -352,7 +352,7 @@ TEST(GpuCpuLut, SpecialisedVariantsRenderWhatTheGeneralOneDid) {
   }
 }
 
-// The multiple scattering's shape (LutSpec::multiple_scattering_anisotropy): off and
+// The multiple scattering's shape (LutSpec::multiple_scattering_shape): off and
 // specialised (LUT_MS_ISOTROPIC compiles its lookup out) renders what the general shader
 // renders with the uniform off; on, the image differs (it changes the sky by a few per cent)
 // and the stats name the effect.
@@ -370,7 +370,7 @@ TEST(GpuCpuLut, MultipleScatteringShapeVariantAndSwitch) {
     render::RendererOptions opt;
     opt.method = render::AtmosphereMethod::lut;
     opt.force_sphere = true;
-    opt.lut.multiple_scattering_anisotropy = run == 2;
+    opt.lut.multiple_scattering_shape = run == 2;
     opt.specialise_effects = run != 0;
     render::Renderer r(engine, test::gl_context(), opt);
     r.set_tables_override(tables());

@@ -54,7 +54,9 @@ class Viewer {
     engine_.service<atmosphere::AtmosphereTables>().asynchronous = true;
     render::RendererOptions ro;
     ro.measure_passes = true;  // per-pass times for the Stats window
-    ro.lut.multiple_scattering_anisotropy = options_.multiple_scattering_shape;
+    // The shape starts as asked (off by default: the frame rate first) and stays live:
+    // orrery.settings.multiple_scattering_shape in the console or the Parameters panel.
+    engine_.patch_settings([&](SceneSettings& s) { s.multiple_scattering_shape = options_.multiple_scattering_shape; });
     ro.exposure_clock = options_.fixed_step ? render::RendererOptions::ExposureClock::simulation
                                             : render::RendererOptions::ExposureClock::wall;
     renderer_ = std::make_unique<render::Renderer>(engine_, *window_, ro);

@@ -20,8 +20,8 @@ struct ViewerOptions {
   int width = 1280, height = 720;
   int max_frames = 0;                    // 0 = until the window closes (or :quit)
   bool fixed_step = false;               // simulation steps 1/30 s per frame (tests)
-  bool multiple_scattering_shape = false;  // LutSpec::multiple_scattering_anisotropy (off: the
-                                           // frame rate first; orrery view --ms-shape on)
+  bool multiple_scattering_shape = false;  // SceneSettings::multiple_scattering_shape at start
+                                           // (off: the frame rate first; --ms-shape on)
   std::function<void(Engine&)> configure_engine;  // called first on the viewer's engine
 };
 

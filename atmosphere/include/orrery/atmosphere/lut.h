@@ -28,7 +28,7 @@ struct LutSpec {
   int space_steps = 24;      // the same for the sky seen from outside the atmosphere (one march
                              // per pixel from where the ray enters: 12 left it 0.45 % off)
   int multiple_scattering_steps = 6;  // the same for the multiple-scattering table's rays
-  bool multiple_scattering_anisotropy = true;  // the second order's angular shape (two lookups
+  bool multiple_scattering_shape = true;  // the second order's angular shape (two lookups
                                                // a node; false: Hillaire's isotropic closure, one)
   int aerial_slices = 32;    // depth slices of the aerial-perspective volume
   int aerial_steps = 4;      // the renderer's nodes per slice piece (one march per froxel column)

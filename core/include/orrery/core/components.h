@@ -57,6 +57,10 @@ struct SceneSettings {
   // "raymarch-vertex" or "none"; and the lut method's multiple scattering.
   std::string atmosphere_method = "lut";
   bool multiple_scattering = true;
+  // The lut method's multiple scattering with its second order's angular shape (true), or
+  // Hillaire's isotropic closure (false: faster). A renderer built with
+  // RendererOptions::lut.multiple_scattering_shape = false never draws the shape.
+  bool multiple_scattering_shape = true;
 };
 
 }  // namespace orrery
