@@ -18,7 +18,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -28,6 +27,7 @@
 #include "orrery/atmosphere/reference.h"
 #include "orrery/atmosphere/tables.h"
 #include "orrery/atmosphere/view_classes.h"
+#include "multiple_rows.h"
 
 using namespace orrery::atmosphere;
 namespace fs = std::filesystem;
@@ -206,23 +206,11 @@ int main(int argc, char** argv) {
     MonteCarloOptions mo;
     mo.samples = quick ? 4000 : 20000;
     MonteCarloReference mc(pp, mo);
-    struct MsClass {
-      const char* name;
-      double lo, hi, alt_lo, alt_hi;
-    };
-    const double thick = pp.top_radius_m - pp.bottom_radius_m;
-    for (MsClass mc_class : {MsClass{"noon", 45, 90, 10, 10e3}, MsClass{"low sun", 0, 6, 10, 10e3},
-                             MsClass{"twilight", -10, 0, 10, 20e3}, MsClass{"space", 10, 90, thick + 1e5, thick + 2e6}}) {
-      std::mt19937_64 rng(std::hash<std::string>{}(std::string(planet) + mc_class.name));
-      std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (const bench::MultipleClass& mc_class : bench::multiple_classes(pp)) {
       std::vector<double> errs, ses;
-      int n = quick ? 3 : 6;
-      for (int i = 0; i < n; ++i) {
-        double h = mc_class.alt_lo + (mc_class.alt_hi - mc_class.alt_lo) * u01(rng);
-        double r = pp.bottom_radius_m + h;
-        double mu = mc_class.alt_lo > thick ? -1.0 + 0.3 * u01(rng) : -0.1 + 1.1 * u01(rng);
-        double mu_s = std::sin((mc_class.lo + (mc_class.hi - mc_class.lo) * u01(rng)) * 3.14159265358979 / 180.0);
-        double nu = mu * mu_s + std::sqrt(std::max(0.0, (1 - mu * mu) * (1 - mu_s * mu_s))) * std::cos(3.14159265358979 * u01(rng));
+      const std::vector<bench::MultipleRow> rows = bench::multiple_rows(pp, planet, mc_class, quick ? 3 : 6);
+      for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+        const double r = rows[i].r_m, mu = rows[i].mu, mu_s = rows[i].mu_s, nu = rows[i].nu;
         LutResult l = lut.evaluate_ray(r, mu, mu_s, nu, -1.0, true);
         MonteCarloResult m = mc.evaluate(r, mu, mu_s, nu, kWholeRay, i);
         Rgb lt = l.rayleigh + l.mie + l.multiple, mt = m.rayleigh + m.mie + m.multiple;

@@ -11,8 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <functional>
-#include <random>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +20,7 @@
 #include "orrery/atmosphere/parameters.h"
 #include "orrery/atmosphere/reference.h"
 #include "orrery/atmosphere/view_classes.h"
+#include "multiple_rows.h"
 
 using namespace orrery::atmosphere;
 
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   int rows = 6;
   std::string which = "both";
   LutSpec spec;
-  double albedo = -1.0;  // < 0: the preset's
+  std::optional<double> albedo;  // unset: the preset's
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -46,7 +46,13 @@ int main(int argc, char** argv) {
       spec.multiple_scattering_s = std::atoi(value().c_str());
       spec.multiple_scattering_h = std::atoi(value().c_str());
     } else if (a == "--albedo") {
-      albedo = std::atof(value().c_str());
+      const std::string v = value();
+      char* end = nullptr;
+      albedo = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(*albedo >= 0.0 && *albedo <= 1.0)) {
+        std::fprintf(stderr, "bench_lut_multiple: --albedo '%s' is not a number in [0, 1]\n", v.c_str());
+        return 2;
+      }
     } else if (a == "--ms-steps") spec.multiple_scattering_steps = std::atoi(value().c_str());
     else if (a == "--isotropic") spec.multiple_scattering_shape = false;
     else {
@@ -59,32 +65,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_lut_multiple: --samples and --rows must be >= 1, --planet earth|mars|both\n");
     return 2;
   }
+  if (auto problem = lut_spec_error(spec)) {
+    std::fprintf(stderr, "bench_lut_multiple: %s\n", problem->c_str());
+    return 2;
+  }
   std::string md = "| planet | class | rows | multiple part: median / max | total: median / max | median MC stderr (total) |\n"
                    "|---|---|---|---|---|---|\n";
   for (const char* planet : {"earth", "mars"}) {
     if (which != "both" && which != planet) continue;
     AtmosphereParameters pp = preset(planet);
-    if (albedo >= 0.0) pp.ground_albedo = albedo;
+    if (albedo) pp.ground_albedo = *albedo;
     LutEvaluator lut(pp, spec);
     MonteCarloOptions mo;
     mo.samples = samples;
     MonteCarloReference mc(pp, mo);
-    struct MsClass {
-      const char* name;
-      double lo, hi, alt_lo, alt_hi;
-    };
-    const double thick = pp.top_radius_m - pp.bottom_radius_m;
-    for (MsClass c : {MsClass{"noon", 45, 90, 10, 10e3}, MsClass{"low sun", 0, 6, 10, 10e3},
-                      MsClass{"twilight", -10, 0, 10, 20e3}, MsClass{"space", 10, 90, thick + 1e5, thick + 2e6}}) {
-      std::mt19937_64 rng(std::hash<std::string>{}(std::string(planet) + c.name));
-      std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (const bench::MultipleClass& c : bench::multiple_classes(pp)) {
       std::vector<double> em, et, se;
+      const std::vector<bench::MultipleRow> table_rows = bench::multiple_rows(pp, planet, c, rows);
       for (int i = 0; i < rows; ++i) {
-        double h = c.alt_lo + (c.alt_hi - c.alt_lo) * u01(rng);
-        double r = pp.bottom_radius_m + h;
-        double mu = c.alt_lo > thick ? -1.0 + 0.3 * u01(rng) : -0.1 + 1.1 * u01(rng);
-        double mu_s = std::sin((c.lo + (c.hi - c.lo) * u01(rng)) * 3.14159265358979 / 180.0);
-        double nu = mu * mu_s + std::sqrt(std::max(0.0, (1 - mu * mu) * (1 - mu_s * mu_s))) * std::cos(3.14159265358979 * u01(rng));
+        const double h = table_rows[i].h_m, r = table_rows[i].r_m, mu = table_rows[i].mu, mu_s = table_rows[i].mu_s,
+                     nu = table_rows[i].nu;
         LutResult l = lut.evaluate_ray(r, mu, mu_s, nu, -1.0, true);
         MonteCarloResult m = mc.evaluate(r, mu, mu_s, nu, kWholeRay, static_cast<std::uint64_t>(i));
         Rgb lt = l.rayleigh + l.mie + l.multiple, mt = m.rayleigh + m.mie + m.multiple;

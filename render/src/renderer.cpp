@@ -1062,7 +1062,7 @@ struct Renderer::Impl {
     return h;
   }
   // The lut method's CPU twin for atmosphere_at, rebuilt when its multiple-scattering key
-  // (parameters, transmittance table, sizes) changes.
+  // (parameters, transmittance table, sizes) or the frame's multiple-scattering shape changes.
   mutable std::unique_ptr<atmosphere::LutEvaluator> lut_evaluator;
   mutable std::uint64_t lut_evaluator_key = 0;
   atmosphere::Eq8Form eq8_form() const {
@@ -1099,9 +1099,8 @@ struct Renderer::Impl {
     if (h.lut) {
       atmosphere::LutSpec spec = options.lut;
       spec.multiple_scattering_shape = h.shape;
-      const std::uint64_t key = atmosphere::multiple_scattering_key(h.params, *h.tables->transmittance, spec) ^
-                                (h.shape ? 0x9e3779b97f4a7c15ull : 0ull);
-      if (!lut_evaluator || key != lut_evaluator_key) {
+      const std::uint64_t key = atmosphere::multiple_scattering_key(h.params, *h.tables->transmittance, spec);
+      if (!lut_evaluator || key != lut_evaluator_key || lut_evaluator->spec().multiple_scattering_shape != h.shape) {
         lut_evaluator = std::make_unique<atmosphere::LutEvaluator>(h.params, *h.tables->transmittance, spec);
         lut_evaluator_key = key;
       }
