@@ -41,6 +41,9 @@ class FlatMap {
     return nullptr;
   }
   const V* find(std::uint64_t key) const { return const_cast<FlatMap*>(this)->find(key); }
+  // Asks for key's first slot ahead of a find() or insert(): a caller that knows a batch of
+  // keys prefetches them all first, and their cache misses overlap instead of queueing.
+  void prefetch(std::uint64_t key) const { __builtin_prefetch(&slots_[Hash{}(key) & mask_]); }
   // Returns the value slot and whether it was inserted (value-initialised) now.
   std::pair<V*, bool> insert(std::uint64_t key) {
     if ((size_ + 1) * 2 > slots_.size()) rehash(slots_.size() * 2);

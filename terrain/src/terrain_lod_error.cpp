@@ -184,16 +184,21 @@ float TerrainLod::Impl::measured_own(int tile, int k, std::int64_t ix, std::int6
       clon[j] = clon[j - 1] * cdlo - slon[j - 1] * sdlo, slon[j] = slon[j - 1] * cdlo + clon[j - 1] * sdlo;
     }
     for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) prefetch_height(gi0 + i * q, gj0 + j * q);
+    for (int j = 0; j < 5; ++j)
       for (int i = 0; i < 5; ++i) {
         double r = R + hf.display_m(raw_height(gi0 + i * q, gj0 + j * q));
         p[j][i] = glm::dvec3(clat[j] * clon[i], clat[j] * slon[i], slat[j]) * r;
       }
   } else {
+    VId v[5][5];
     for (int j = 0; j < 5; ++j)
       for (int i = 0; i < 5; ++i) {
-        VId v = vid(t, ix * s + i * q, iy * s + j * q);
-        p[j][i] = vdir(v) * (R + hf.display_m(raw_height(v)));
+        v[j][i] = vid(t, ix * s + i * q, iy * s + j * q);
+        prefetch_height(v[j][i]);
       }
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) p[j][i] = vdir(v[j][i]) * (R + hf.display_m(raw_height(v[j][i])));
   }
   const std::int64_t cells = std::int64_t(1) << k;
   const bool npole = t.cap < 0 && t.ty == 0 && iy == 0;

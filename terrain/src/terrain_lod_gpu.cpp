@@ -103,19 +103,29 @@ void TerrainLod::Impl::build_normal_map(std::uint32_t slot, int tile, int k, std
                           fy * ((1 - fx) * d9[j0 + 1][i0] + fx * d9[j0 + 1][i0 + 1]));
   };
   const std::int64_t li0 = ix * s, lj0 = iy * s;
-  auto point = [&](int i, int j) {  // displayed position of quarter point (i, j), -1..5
-    if (t.cap >= 0) {
-      i = static_cast<int>(std::clamp<std::int64_t>(li0 + i * q, 0, S) - li0) / static_cast<int>(q);
-      j = static_cast<int>(std::clamp<std::int64_t>(lj0 + j * q, 0, S) - lj0) / static_cast<int>(q);
+  // The quarter points (i, j), -1..5 (cap tiles keep to their own lattice), named first and
+  // their cache slots asked for together, then their displayed positions.
+  VId ids[7][7];
+  int at_i[7][7], at_j[7][7];
+  for (int j = 0; j < 7; ++j)
+    for (int i = 0; i < 7; ++i) {
+      const bool corner = (i == 0 || i == 6) && (j == 0 || j == 6);
+      if (corner) continue;  // the ring's corners are not used
+      int pi = i - 1, pj = j - 1;
+      if (t.cap >= 0) {
+        pi = static_cast<int>(std::clamp<std::int64_t>(li0 + pi * q, 0, S) - li0) / static_cast<int>(q);
+        pj = static_cast<int>(std::clamp<std::int64_t>(lj0 + pj * q, 0, S) - lj0) / static_cast<int>(q);
+      }
+      at_i[j][i] = pi;
+      at_j[j][i] = pj;
+      ids[j][i] = vid(t, li0 + pi * q, lj0 + pj * q);
+      prefetch_height(ids[j][i]);
     }
-    const double h = hf.display_m(raw_height(vid(t, li0 + i * q, lj0 + j * q)));
-    return dir_at(i, j) * (R + h);
-  };
   glm::dvec3 P[7][7];
   for (int j = 0; j < 7; ++j)
     for (int i = 0; i < 7; ++i) {
       const bool corner = (i == 0 || i == 6) && (j == 0 || j == 6);
-      if (!corner) P[j][i] = point(i - 1, j - 1);  // the ring's corners are not used
+      if (!corner) P[j][i] = dir_at(at_i[j][i], at_j[j][i]) * (R + hf.display_m(raw_height(ids[j][i])));
     }
   TerrainBlock& g = list->blocks[slot];
   for (int j = 0; j < kNormalMapSide; ++j)

@@ -211,9 +211,12 @@ struct TerrainLod::Impl {
   detail::FlatMap<float> heights{1 << 14};  // node-centre heights for the selection
   detail::FlatMap<std::uint64_t> patch_index{1 << 12};  // key -> (patch << 32) | index
   struct Split {
-    std::uint64_t key;    // a split node
-    std::uint32_t grand;  // its grandparent's index (0: unknown), where the balance pass
-                          // starts looking for the neighbours' parents
+    std::uint64_t key;     // a split node
+    // For its two outer neighbours (the balance pass's dirs[]): the lowest common ancestor's
+    // index (0: unknown, or across a tile edge), where the search for the neighbour's parent
+    // starts. From the root it walked up to 20 levels of the pool for half of the nodes:
+    // force_split was 7 % of the ground's frame (perf).
+    std::uint32_t from[2];
   };
   std::vector<Split> worklist;  // for the balance pass
   std::uint32_t frame = 0;
@@ -455,8 +458,25 @@ struct TerrainLod::Impl {
   }
 
   // --- selection --------------------------------------------------------------------
-  void select(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i, std::uint32_t parent = 0,
-              std::uint32_t grand = 0, bool in_frustum = false);
+  // known_from: the level from which select_path[] holds this node's ancestors (the walk
+  // from a root: 0; from a forced split: the split node's own level, below which the path
+  // is another branch's).
+  void select(int tile, int k, std::int64_t ix, std::int64_t iy, std::uint32_t i, int known_from = 0,
+              bool in_frustum = false);
+  std::uint32_t select_path[32] = {};  // select(): the current node's ancestors, by level
+  // The balance pass's outer directions of a node (the other two are its siblings), and
+  // for each the lowest common ancestor's index with that neighbour, from select_path[]
+  // (0 where it is not known: across a tile edge, or above known_from).
+  static void outer_dirs(std::int64_t ix, std::int64_t iy, int dirs[2]) {
+    dirs[0] = (ix & 1) ? kEast : kWest;
+    dirs[1] = (iy & 1) ? kSouth : kNorth;
+  }
+  std::uint32_t common_ancestor(int k, std::int64_t ix, std::int64_t iy, int d, int known_from) const {
+    const std::int64_t cells = std::int64_t(1) << k, nix = ix + kDi[d], niy = iy + kDj[d];
+    if (nix < 0 || nix >= cells || niy < 0 || niy >= cells) return 0;
+    const int kc = k - static_cast<int>(std::bit_width(static_cast<std::uint64_t>((ix ^ nix) | (iy ^ niy))));
+    return kc >= known_from ? select_path[kc] : 0;
+  }
 
   // Splits node (tile, k, ix, iy) and its ancestors; k0/i0: a known ancestor to search from.
   void force_split(int tile, int k, std::int64_t ix, std::int64_t iy, int k0 = 0, std::uint32_t i0 = 0);
@@ -480,6 +500,16 @@ struct TerrainLod::Impl {
 
   // Raw height of any canonical point (cached).
   double raw_height(const VId& v);
+  // The cache slots raw_height() will probe, asked for ahead (a batch of points: a node's
+  // quarter lattice for its measured error or its normal map). Each probe of the large
+  // cache missed; one after the other they were 10 % of the ground's frame (perf).
+  void prefetch_height(std::int64_t gi, std::int64_t gj) const {
+    heights.prefetch(vertex_key(gi, std::clamp<std::int64_t>(gj, 0, ny)));
+  }
+  void prefetch_height(const VId& v) const {
+    if (v.lattice) prefetch_height(v.gi, v.gj);
+    else heights.prefetch(v.key);
+  }
 
   // A lattice point's displayed position and normal: central differences 2^e lattice
   // steps apart.
