@@ -9,6 +9,8 @@ namespace orrery::terrain {
 void TerrainLod::Impl::reset_blocks(TerrainDrawList& l) {
   block_cpu.clear();
   free_slots.clear();
+  walk_prev.clear();
+  walk_cur.clear();
   l.blocks.clear();
   l.block_ids.clear();
   l.block_revision.clear();
@@ -145,6 +147,16 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
                 double f_parent, const std::uint32_t nb[4]) {
   const NodeEntry en = use(i, tile);
   if (en.culled) return;
+  if (2 * (walk_at + kWalkAhead) + 1 < walk_prev.size()) {
+    const std::uint32_t pn = walk_prev[2 * (walk_at + kWalkAhead)], ps = walk_prev[2 * (walk_at + kWalkAhead) + 1];
+    if (pn < pool.size()) __builtin_prefetch(&pool[pn]);
+    if (ps < block_cpu.size()) {
+      const char* at = reinterpret_cast<const char*>(&block_cpu[ps]);
+      for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64)
+        __builtin_prefetch(at + line);
+    }
+  }
+  ++walk_at;
   // The children's blocks (last frame's slots) are far apart in block_cpu, and reading
   // each one missed the cache: half of this walk's time (perf). Ask for all four before
   // this node's own work, so that they arrive while it is done.
@@ -180,6 +192,8 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     pool[i].block = slot + 1;
   }
   block_cpu[slot].last_frame = frame;
+  walk_cur.push_back(i);
+  walk_cur.push_back(slot);
   // Centre: coarse on the diagonal through the parent's centre, or (touching a pole) on
   // the pole triangle, as in emit().
   const bool west = !(ix & 1), north = !(iy & 1);
@@ -309,6 +323,9 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainDrawList& list) 
   if (!m.gpu_update_open) list.dirty.clear();
   m.gpu_update_open = true;
   m.gpu_triangles = 0;
+  m.walk_prev.swap(m.walk_cur);
+  m.walk_cur.clear();
+  m.walk_at = 0;
   for (int v = 0; v < 16; ++v) {
     m.by_variant[v].clear();
     m.origins_by_variant[v].clear();

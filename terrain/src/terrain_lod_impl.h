@@ -602,6 +602,15 @@ struct TerrainLod::Impl {
     const T* begin() const { return items.data(); }
     const T* end() const { return items.data() + count; }
   };
+  // The walk's order of the last frame as a prefetch schedule: the n-th node this frame asks
+  // for the block and pool entry of the (n + kWalkAhead)-th node of the last one. The tree
+  // changes little from frame to frame, so that is nearly always a node about to be walked,
+  // and its cache misses (a block is 5 lines, far from its neighbours in the walk: blocks
+  // are allocated in birth order) arrive in time, where a prefetch of a node's children at
+  // the node itself came too late for the first of them.
+  static constexpr std::size_t kWalkAhead = 48;  // nodes (12: -5 %, 48: -8 %, 96: the same as 48)
+  std::vector<std::uint32_t> walk_prev, walk_cur;  // (pool index, block slot) pairs, flattened
+  std::size_t walk_at = 0;
   Reused<TerrainInstance> by_variant[16];
   Reused<glm::dvec3> origins_by_variant[16];
 
