@@ -8,6 +8,9 @@
 //    sky-view lookup (phase applied here, multiple scattering added); with LUT_SHADE_SPACE
 //    (the viewer outside it) one march from where the ray enters, only on the pixels
 //    LUT_SHADE_SPACE_MASK marked as meeting the atmosphere (the rest: LUT_SHADE_SUN).
+//    Without the sun's disc; LUT_SHADE_SKY with LUT_SHADE_DISC, drawn again in a scissor
+//    box around the disc, adds it (its test and the sky's transmittance towards it were
+//    3 ms of the Alps' 6.6 ms sky on llvmpipe, for the few pixels that have it).
 //  - LUT_SHADE_FOOTPRINT (late tests; from space only) marks the planet pixels the volume
 //    cannot shade (stencil 1 -> 2).
 //  - LUT_SHADE_VOLUME, stencil 1: the ground lit through the 2D transmittance table
@@ -122,8 +125,10 @@ vec3 sky_pixel(vec3 dir) {
 #ifndef LUT_NO_MULTIPLE_SCATTERING
   if (atmosphere_multiple_scattering_on != 0) radiance += a.multiple;
 #endif
+#ifdef LUT_SHADE_DISC
   vec3 disc = sun_disc_radiance(dir);
   vec3 transmittance = exp(-a.optical_depth);
+#endif
 #else
   // One lookup position for the three tables (sky_view_lookup and sky_view_multiple_lookup
   // each compute it). The table always holds the multiple part (switching it costs no
@@ -134,13 +139,17 @@ vec3 sky_pixel(vec3 dir) {
 #ifndef LUT_NO_MULTIPLE_SCATTERING
   if (atmosphere_multiple_scattering_on != 0) radiance += textureLod(sky_view_multiple, uv, 0.0).rgb;
 #endif
+#ifdef LUT_SHADE_DISC
   vec3 disc = sun_disc_radiance(dir);
   vec3 transmittance = vec3(0.0);
-  // Only where the sun's disc is (llvmpipe skips a block no lane of which enters): 2 ms of
-  // the Alps' 10 ms sky.
   if (disc.x + disc.y + disc.z > 0.0) transmittance = view_transmittance(r, mu, -1.0);
 #endif
+#endif
+#ifdef LUT_SHADE_DISC
   return radiance * u_sun_irradiance + disc * transmittance;
+#else
+  return radiance * u_sun_irradiance;
+#endif
 }
 #endif
 

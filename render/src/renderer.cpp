@@ -644,8 +644,9 @@ struct Renderer::Impl {
     glBindVertexArray(empty_vao.id());
     glEnable(GL_STENCIL_TEST);
     glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
-    auto draw = [&](const char* variant, int stencil, GLenum stencil_op = GL_KEEP) {
+    auto draw = [&](const char* variant, int stencil, GLenum stencil_op = GL_KEEP, const char* extra = nullptr) {
       std::string defines = std::string("#define ") + variant + " 1\n";
+      if (extra) defines += std::string("#define ") + extra + " 1\n";
       if (!inside) defines += "#define LUT_SHADE_SPACE 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
       const gl::Program& prog = program("fullscreen.vert", "lut_shade.frag", defines);
@@ -661,15 +662,26 @@ struct Renderer::Impl {
       glDrawArrays(GL_TRIANGLES, 0, 3);
       if (options.measure_passes) {  // each variant's share of the pass (profiling)
         glFinish();
-        std::string name = std::string("shade.") + variant;
+        std::string name = std::string("shade.") + variant + (extra ? std::string("+") + extra : std::string());
         timings.cpu_ms[name] = std::chrono::duration<double, std::milli>(clock_type::now() - t_draw).count();
       }
       ++draw_calls;
       stats.draw_calls += 1;
       stats.triangles += 1;
     };
+    // The sky without the sun's disc, then again with it in the disc's box only (the disc's
+    // test and its transmittance cost every sky pixel 3 ms on the Alps, for a few dozen).
+    const std::optional<glm::ivec4> box = sun_disc_box(vu, w, h);
+    auto in_box = [&](auto&& fn) {
+      if (!box) return;
+      glEnable(GL_SCISSOR_TEST);
+      glScissor((*box)[0], (*box)[1], (*box)[2], (*box)[3]);
+      fn();
+      glDisable(GL_SCISSOR_TEST);
+    };
     if (inside) {
       draw("LUT_SHADE_SKY", 0);  // no planet
+      in_box([&] { draw("LUT_SHADE_SKY", 0, GL_KEEP, "LUT_SHADE_DISC"); });
     } else {
       // From space the sky marches only where the ray meets the atmosphere (stencil 0 ->
       // 255 there); elsewhere the sun's disc alone.
@@ -679,12 +691,10 @@ struct Renderer::Impl {
       draw("LUT_SHADE_SKY", 255);
       // Elsewhere empty space keeps the clear (RendererOptions::background) but for the sun's
       // disc: drawn only in its box (a full-screen pass cost 1.6 ms on earth_space).
-      if (auto box = sun_disc_box(vu, w, h)) {
-        glEnable(GL_SCISSOR_TEST);
-        glScissor((*box)[0], (*box)[1], (*box)[2], (*box)[3]);
+      in_box([&] {
+        draw("LUT_SHADE_SKY", 255, GL_KEEP, "LUT_SHADE_DISC");
         draw("LUT_SHADE_SUN", 0);
-        glDisable(GL_SCISSOR_TEST);
-      }
+      });
     }
     // Reversed-Z, infinite far plane: depth = near / view depth. Nearer pixels have more.
     // Planet pixels: through the volume (stencil 1; inside the atmosphere it shades every
