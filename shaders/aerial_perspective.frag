@@ -11,14 +11,18 @@
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
 #include "atmosphere/lut.glsl"
+#include "common/footprint.glsl"
 uniform float u_camera_altitude_m;  // above the atmosphere's bottom, computed in double
 uniform float u_aerial_depth_m;     // D
 uniform ivec3 u_aerial_size;        // froxels across, down, slices (N)
 layout(binding = 0, rgba32f) uniform writeonly image2DArray aerial_rayleigh_out;
 layout(binding = 1, rgba32f) uniform writeonly image2DArray aerial_mie_out;
 layout(binding = 2, rgba32f) uniform writeonly image2DArray aerial_multiple_out;
+// The footprint's cell named by this column (common/footprint.glsl; read from space).
+layout(binding = 3, rgba32f) uniform writeonly image2D aerial_footprint_out;
 void main() {
   ivec2 froxel = ivec2(gl_FragCoord.xy);
+  imageStore(aerial_footprint_out, froxel, footprint_cell(froxel, u_aerial_size.xy));
   vec2 ndc = gl_FragCoord.xy / vec2(u_aerial_size.xy) * 2.0 - 1.0;  // the column's centre
   vec3 dir = view_ray_from_ndc(ndc);
   float r = length(u_camera_position);

@@ -29,6 +29,9 @@ layout(early_fragment_tests) in;
 #include "atmosphere/evaluate.glsl"
 #include "atmosphere/lut.glsl"
 uniform float u_camera_altitude_m;  // above the atmosphere's bottom, computed in double
+#ifdef LUT_SHADE_FOOTPRINT
+uniform sampler2D aerial_footprint;  // the footprint's cells (common/footprint.glsl)
+#endif
 uniform float u_aerial_depth_m;
 uniform ivec3 u_aerial_size;
 uniform sampler2DArray aerial_rayleigh, aerial_mie, aerial_multiple;  // a layer per slice
@@ -160,7 +163,9 @@ void main() {
   // 2): where the four froxels the lookup blends disagree with the pixel on meeting the
   // bottom sphere (the limb), or where the footprint touches the terminator (the sun within
   // ~6 degrees of the ground's horizon: the planet's shadow crosses the froxels there). A
-  // ray from the viewer meets the bottom sphere when its quadratic has a root ahead.
+  // ray from the viewer meets the bottom sphere when its quadratic has a root ahead. The
+  // four froxels' part is the volume pass's, per cell (common/footprint.glsl): traced here
+  // for every pixel it was 6 ms of earth_space's frame on llvmpipe.
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec3 rel = texelFetch(u_gbuffer_position, px, 0).xyz;
   float d = length(rel);
@@ -169,25 +174,10 @@ void main() {
   vec3 dir = rel / max(d, 1e-6);
   float bp = dot(u_camera_position, dir);
   bool hits = cq <= 0.0 || (bp < 0.0 && bp * bp >= cq);
-  bool march = false;
   vec2 f = aerial_uv(dir) * vec2(u_aerial_size.xy) - 0.5;
   ivec2 i0 = clamp(ivec2(floor(f)), ivec2(0), u_aerial_size.xy - 1);
-  ivec2 i1 = min(i0 + 1, u_aerial_size.xy - 1);
-  float lo = 1.0, hi = -1.0;
-  for (int c = 0; c < 4; ++c) {
-    ivec2 ij = ivec2((c & 1) != 0 ? i1.x : i0.x, (c & 2) != 0 ? i1.y : i0.y);
-    vec3 dc = view_ray_from_ndc((vec2(ij) + 0.5) / vec2(u_aerial_size.xy) * 2.0 - 1.0);
-    float b = dot(u_camera_position, dc), disc = b * b - cq;
-    bool hc = cq <= 0.0 || (b < 0.0 && disc >= 0.0);
-    march = march || hc != hits;
-    if (hc) {
-      vec3 g = u_camera_position + dc * (cq / (-b + sqrt(disc)));
-      float m = dot(g, u_sun_direction) / length(g);
-      lo = min(lo, m);
-      hi = max(hi, m);
-    }
-  }
-  march = march || (lo < 0.1 && hi > -0.1);
+  vec4 cell = texelFetch(aerial_footprint, i0, 0);
+  bool march = (hits ? cell.y < 0.5 : cell.x > 0.5) || cell.z > 0.5;
   if (!march) discard;
   out_radiance = vec4(0.0);
 #elif defined(LUT_SHADE_SPACE_MASK)

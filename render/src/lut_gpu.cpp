@@ -40,6 +40,8 @@ void LutGpu::init(const atmosphere::LutSpec& spec) {
     glTextureStorage3D(aerial_[i].id(), 1, GL_RGBA32F, spec.aerial_width, spec.aerial_height, spec.aerial_slices);
     linear_clamp(aerial_[i].id());
   }
+  aerial_footprint_ = gl::make_texture(GL_TEXTURE_2D);  // read with texelFetch
+  glTextureStorage2D(aerial_footprint_.id(), 1, GL_RGBA32F, spec.aerial_width, spec.aerial_height);
   if (glCheckNamedFramebufferStatus(aerial_fbo_.id(), GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error("lut method: cannot create the aerial-perspective pass (" + std::to_string(spec.aerial_width) + "x" +
                 std::to_string(spec.aerial_height) + ", no attachments)");
@@ -99,9 +101,10 @@ bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialV
   glUniform3i(program.uniform("u_aerial_size"), spec_.aerial_width, spec_.aerial_height, spec_.aerial_slices);
   for (int i = 0; i < 3; ++i)
     glBindImageTexture(static_cast<GLuint>(i), aerial_[i].id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glBindImageTexture(3, aerial_footprint_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindVertexArray(vao_.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
-  for (int i = 0; i < 3; ++i) glBindImageTexture(static_cast<GLuint>(i), 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
+  for (int i = 0; i < 4; ++i) glBindImageTexture(static_cast<GLuint>(i), 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);  // the shade pass samples what was stored
   aerial_tables_key_ = ms_key_;
   aerial_view_ = v;
@@ -115,6 +118,8 @@ void LutGpu::bind_aerial_perspective(const gl::Program& prog) const {
     glBindTextureUnit(static_cast<GLuint>(kAerialUnit + i), aerial_[i].id());
     glUniform1i(prog.uniform(names[i]), kAerialUnit + i);
   }
+  glBindTextureUnit(static_cast<GLuint>(kAerialFootprintUnit), aerial_footprint_.id());
+  glUniform1i(prog.uniform("aerial_footprint"), kAerialFootprintUnit);  // -1 (ignored) but in its variant
   glUniform1f(prog.uniform("u_aerial_depth_m"), aerial_view_.depth_m);
   glUniform3i(prog.uniform("u_aerial_size"), spec_.aerial_width, spec_.aerial_height, spec_.aerial_slices);
 }

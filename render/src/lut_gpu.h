@@ -24,6 +24,7 @@ class LutGpu {
   // three aerial-perspective volumes.
   static constexpr int kMultipleScatteringUnit = 6, kSkyViewUnit = 7;  // 7, 8, 9
   static constexpr int kAerialUnit = 10;                               // 10, 11, 12
+  static constexpr int kAerialFootprintUnit = 15;  // the footprint's cells (lut_shade.frag)
 
   // What the aerial-perspective volume is laid out for: the view (its froxels' rays) and
   // the sun; the volume reaches depth_m (atmosphere::aerial_perspective_depth_m).
@@ -76,6 +77,11 @@ class LutGpu {
   std::uint64_t ms_key_ = 0, sky_tables_key_ = 0;
   double sky_r_ = -1.0, sky_mu_s_ = -2.0;
   gl::Texture aerial_[3];  // rgb: Rayleigh, Mie, multiple; a: the optical depth's r, g, b
+  // Per cell of four neighbouring froxel columns (the four a pixel's lookup blends, named by
+  // the lower one): whether any and whether all of their centre rays meet the ground, and
+  // whether their ground points straddle the terminator. The footprint variant of the shade
+  // pass reads one texel a pixel instead of tracing the four rays itself.
+  gl::Texture aerial_footprint_;
   gl::Framebuffer aerial_fbo_;
   std::uint64_t aerial_tables_key_ = 0;
   AerialView aerial_view_;
