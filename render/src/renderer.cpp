@@ -633,12 +633,39 @@ struct Renderer::Impl {
     return glm::ivec4(x0, y0, x1 - x0, y1 - y0);
   }
 
+  // The pixels a sphere around the planet's centre (radius_m) can cover, as a scissor box
+  // (x, y, width, height), seen from outside it: the planes through the camera's y (then x)
+  // axis tangent to the sphere bound it across (then down). None (the whole screen) when the
+  // viewer is inside the sphere or a tangent plane lies behind the camera; an empty box when
+  // the sphere is off the screen.
+  static std::optional<glm::ivec4> sphere_box(const ViewUniforms& vu, double radius_m, int w, int h) {
+    const glm::dmat3 to_camera = glm::transpose(glm::dmat3(vu.camera_to_world));
+    const glm::dvec3 c = to_camera * -glm::dvec3(vu.camera_position);  // the centre, camera frame
+    const double quarter = 1.5707963267948966 - 1e-3;
+    auto extent = [&](double a, double tan_half, double& lo, double& hi) {  // the circle at (a, c.z)
+      const double dist = std::sqrt(a * a + c.z * c.z);
+      if (!(dist > radius_m * (1.0 + 1e-6))) return false;
+      const double centre = std::atan2(a, -c.z), half = std::asin(radius_m / dist);
+      if (centre - half <= -quarter || centre + half >= quarter) return false;
+      lo = std::tan(centre - half) / tan_half;
+      hi = std::tan(centre + half) / tan_half;
+      return true;
+    };
+    double x0, x1, y0, y1;
+    if (!extent(c.x, vu.tan_half_fov.x, x0, x1) || !extent(c.y, vu.tan_half_fov.y, y0, y1)) return std::nullopt;
+    const int px0 = std::max(0, static_cast<int>(std::floor((x0 * 0.5 + 0.5) * w)) - 2);
+    const int py0 = std::max(0, static_cast<int>(std::floor((y0 * 0.5 + 0.5) * h)) - 2);
+    const int px1 = std::min(w, static_cast<int>(std::ceil((x1 * 0.5 + 0.5) * w)) + 2);
+    const int py1 = std::min(h, static_cast<int>(std::ceil((y1 * 0.5 + 0.5) * h)) + 2);
+    return glm::ivec4(px0, py0, std::max(px1 - px0, 0), std::max(py1 - py0, 0));
+  }
+
   // The lut method's shading: every pixel once, in specialised full-screen draws of
   // lut_shade.frag whose stencil test picks their pixels: the sky (0), the planet pixels the
   // aerial-perspective volume shades (1), and those the footprint mask sent to a march (2).
   template <class UseProgram>
-  void shade_pass(bool inside, bool aerial_on, bool multiple, const ViewUniforms& vu, int w, int h,
-                  UseProgram&& use_program, FrameStats& stats) {
+  void shade_pass(bool inside, double top_radius_m, bool aerial_on, bool multiple, const ViewUniforms& vu, int w,
+                  int h, UseProgram&& use_program, FrameStats& stats) {
     auto t0 = clock_type::now();
     glDisable(GL_DEPTH_TEST);  // the stencil picks each variant's pixels; the depth stays the planet pass's
     glBindVertexArray(empty_vao.id());
@@ -671,31 +698,40 @@ struct Renderer::Impl {
     };
     // The sky without the sun's disc, then again with it in the disc's box only (the disc's
     // test and its transmittance cost every sky pixel 3 ms on the Alps, for a few dozen).
-    const std::optional<glm::ivec4> box = sun_disc_box(vu, w, h);
-    auto in_box = [&](auto&& fn) {
-      if (!box) return;
+    // From space every variant but the sun's runs in the atmosphere's box: the full-screen
+    // draws cost llvmpipe their stencil tests on the empty space around it too (earth_space:
+    // 1-2 ms a variant).
+    const std::optional<glm::ivec4> sun_box = sun_disc_box(vu, w, h);
+    const std::optional<glm::ivec4> atmosphere_box = inside ? std::nullopt : sphere_box(vu, top_radius_m, w, h);
+    auto scissor = [&](const std::optional<glm::ivec4>& a, const std::optional<glm::ivec4>& b) {
+      glm::ivec4 r = a ? *a : glm::ivec4(0, 0, w, h);
+      if (b) {  // the intersection
+        const int x0 = std::max(r[0], (*b)[0]), y0 = std::max(r[1], (*b)[1]);
+        const int x1 = std::min(r[0] + r[2], (*b)[0] + (*b)[2]), y1 = std::min(r[1] + r[3], (*b)[1] + (*b)[3]);
+        r = glm::ivec4(x0, y0, std::max(x1 - x0, 0), std::max(y1 - y0, 0));
+      }
       glEnable(GL_SCISSOR_TEST);
-      glScissor((*box)[0], (*box)[1], (*box)[2], (*box)[3]);
-      fn();
-      glDisable(GL_SCISSOR_TEST);
+      glScissor(r[0], r[1], r[2], r[3]);
+      return r[2] > 0 && r[3] > 0;
     };
     if (inside) {
       draw("LUT_SHADE_SKY", 0);  // no planet
-      in_box([&] { draw("LUT_SHADE_SKY", 0, GL_KEEP, "LUT_SHADE_DISC"); });
-    } else {
+      if (sun_box && scissor(sun_box, std::nullopt)) draw("LUT_SHADE_SKY", 0, GL_KEEP, "LUT_SHADE_DISC");
+      glDisable(GL_SCISSOR_TEST);
+    } else if (scissor(atmosphere_box, std::nullopt)) {
       // From space the sky marches only where the ray meets the atmosphere (stencil 0 ->
       // 255 there); elsewhere the sun's disc alone.
       glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
       draw("LUT_SHADE_SPACE_MASK", 0, GL_INVERT);
       glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
       draw("LUT_SHADE_SKY", 255);
-      // Elsewhere empty space keeps the clear (RendererOptions::background) but for the sun's
-      // disc: drawn only in its box (a full-screen pass cost 1.6 ms on earth_space).
-      in_box([&] {
-        draw("LUT_SHADE_SKY", 255, GL_KEEP, "LUT_SHADE_DISC");
-        draw("LUT_SHADE_SUN", 0);
-      });
+      if (sun_box && scissor(sun_box, atmosphere_box)) draw("LUT_SHADE_SKY", 255, GL_KEEP, "LUT_SHADE_DISC");
     }
+    // Elsewhere empty space keeps the clear (RendererOptions::background) but for the sun's
+    // disc: drawn only in its box (a full-screen pass cost 1.6 ms on earth_space).
+    if (!inside && sun_box && scissor(sun_box, std::nullopt)) draw("LUT_SHADE_SUN", 0);
+    glDisable(GL_SCISSOR_TEST);
+    if (!inside) scissor(atmosphere_box, std::nullopt);  // the planet's pixels lie inside it
     // Reversed-Z, infinite far plane: depth = near / view depth. Nearer pixels have more.
     // Planet pixels: through the volume (stencil 1; inside the atmosphere it shades every
     // one, marching those beyond its depth itself); from space marched where the volume
@@ -713,6 +749,7 @@ struct Renderer::Impl {
     } else {
       draw("LUT_SHADE_MARCH", 1);  // incl. the reference sphere (depth 0)
     }
+    glDisable(GL_SCISSOR_TEST);
     glDisable(GL_STENCIL_TEST);
     stats.passes_run.push_back("shade");
     std::string how = aerial_on ? "drawn: sky and planet once per pixel, aerial perspective from the volume"
@@ -927,7 +964,8 @@ struct Renderer::Impl {
     } else if (mode == AtmosphereMethod::none) {
       stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
     } else if (mode == AtmosphereMethod::lut) {
-      shade_pass(glm::length(cam_rel_planet) <= atmo.top_radius_m, aerial_on, multiple, vu, w, h, use_program, stats);
+      shade_pass(glm::length(cam_rel_planet) <= atmo.top_radius_m, atmo.top_radius_m, aerial_on, multiple, vu, w, h,
+                 use_program, stats);
     } else {
       sky_pass(mode, atmo, p, cam_rel_planet, ground_albedo, albedo_src, use_program, stats);
     }
