@@ -633,6 +633,22 @@ struct Renderer::Impl {
     return glm::ivec4(x0, y0, x1 - x0, y1 - y0);
   }
 
+  // Whether the sun's whole disc is above the horizon of every point the aerial-perspective
+  // volume's ground pixels can reach (within its depth of the viewer, at any altitude): its
+  // elevation at the viewer, less the angle that depth subtends at the planet's centre, clears
+  // the disc's radius by half a degree (a point's horizon only dips with altitude). Then
+  // transmittance_to_sun's partial-disc part is 1 there, and LUT_SUN_CLEAR_OF_HORIZON
+  // compiles it out: the same numbers (its fast path returned exactly 1) for 10-15 % of that
+  // variant's time on llvmpipe, where the untaken slow path cost as much as if it were taken.
+  static bool sun_clear_of_horizon(const atmosphere::AtmosphereParameters& atmo, const glm::dvec3& cam_rel_planet,
+                                   const glm::dvec3& sun_dir, double camera_altitude) {
+    const double r = glm::length(cam_rel_planet);
+    if (!(r > 0.0) || r > atmo.top_radius_m) return false;
+    const double elevation = std::asin(std::clamp(glm::dot(cam_rel_planet / r, glm::normalize(sun_dir)), -1.0, 1.0));
+    const double reach = atmosphere::aerial_perspective_depth_m(atmo, camera_altitude) / atmo.bottom_radius_m;  // as the volume
+    return elevation - reach > atmo.sun_angular_radius_rad + 0.5 * 3.14159265358979 / 180.0;
+  }
+
   // The pixels a sphere around the planet's centre (radius_m) can cover, as a scissor box
   // (x, y, width, height), seen from outside it: the planes through the camera's y (then x)
   // axis tangent to the sphere bound it across (then down). None (the whole screen) when the
@@ -664,8 +680,8 @@ struct Renderer::Impl {
   // lut_shade.frag whose stencil test picks their pixels: the sky (0), the planet pixels the
   // aerial-perspective volume shades (1), and those the footprint mask sent to a march (2).
   template <class UseProgram>
-  void shade_pass(bool inside, double top_radius_m, bool aerial_on, bool multiple, const ViewUniforms& vu, int w,
-                  int h, UseProgram&& use_program, FrameStats& stats) {
+  void shade_pass(bool inside, double top_radius_m, bool sun_clear, bool aerial_on, bool multiple, const ViewUniforms& vu,
+                  int w, int h, UseProgram&& use_program, FrameStats& stats) {
     auto t0 = clock_type::now();
     glDisable(GL_DEPTH_TEST);  // the stencil picks each variant's pixels; the depth stays the planet pass's
     glBindVertexArray(empty_vao.id());
@@ -674,6 +690,11 @@ struct Renderer::Impl {
     auto draw = [&](const char* variant, int stencil, GLenum stencil_op = GL_KEEP, const char* extra = nullptr) {
       std::string defines = std::string("#define ") + variant + " 1\n";
       if (extra) defines += std::string("#define ") + extra + " 1\n";
+      // The volume's ground pixels, inside the atmosphere, when the sun clears every point's
+      // horizon within the volume's reach: no partial sun's disc to compute (evaluate.glsl).
+      const bool clear_variant =
+          options.specialise_effects && sun_clear && inside && std::strcmp(variant, "LUT_SHADE_VOLUME") == 0;
+      if (clear_variant) defines += "#define LUT_SUN_CLEAR_OF_HORIZON 1\n";
       if (!inside) defines += "#define LUT_SHADE_SPACE 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
       const gl::Program& prog = program("fullscreen.vert", "lut_shade.frag", defines);
@@ -754,6 +775,8 @@ struct Renderer::Impl {
     stats.passes_run.push_back("shade");
     std::string how = aerial_on ? "drawn: sky and planet once per pixel, aerial perspective from the volume"
                                 : "drawn: sky and planet once per pixel, one march per planet pixel";
+    if (options.specialise_effects && sun_clear && inside && aerial_on)
+      how += "; the sun's partial disc compiled out (clear of every horizon in reach)";
     if (!multiple) how += options.specialise_effects ? "; multiple scattering compiled out" : "; multiple scattering off";
     else if (!frame_shape)
       how += options.specialise_effects ? "; the multiple scattering's shape compiled out (isotropic)"
@@ -964,7 +987,8 @@ struct Renderer::Impl {
     } else if (mode == AtmosphereMethod::none) {
       stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
     } else if (mode == AtmosphereMethod::lut) {
-      shade_pass(glm::length(cam_rel_planet) <= atmo.top_radius_m, atmo.top_radius_m, aerial_on, multiple, vu, w, h,
+      shade_pass(glm::length(cam_rel_planet) <= atmo.top_radius_m, atmo.top_radius_m,
+                 sun_clear_of_horizon(atmo, cam_rel_planet, sun_dir, camera_altitude), aerial_on, multiple, vu, w, h,
                  use_program, stats);
     } else {
       sky_pass(mode, atmo, p, cam_rel_planet, ground_albedo, albedo_src, use_program, stats);

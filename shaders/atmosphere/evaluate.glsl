@@ -147,6 +147,11 @@ float sun_visible_fraction(float r, float mu_s) {
 // Eq. 9's T(Pg -> sun): 0 in the planet's shadow; in the penumbra the visible fraction
 // of the disc times the transmittance of its lowest visible ray.
 vec3 transmittance_to_sun(float r, float mu_s) {
+#if defined(LUT_SUN_CLEAR_OF_HORIZON) && !defined(ORRERY_CPU)
+  // A variant for pixels whose points all see the sun's whole disc above their horizon (the
+  // renderer checks it per frame): the fraction is 1 and mu_s above the horizon's cosine.
+  return transmittance_to_top(r, mu_s);
+#endif
   if (atmosphere_sun_angular_radius_rad <= 0.0f) {
     if (ray_hits_ground(r, mu_s)) return vec3(0.0f);
     return transmittance_to_top(r, mu_s);
