@@ -580,7 +580,12 @@ struct Renderer::Impl {
     // enters and its slices span its own path (aerial_slice_distance), so the depth is unused.
     v.depth_m = static_cast<float>(outside ? atmo.top_radius_m - atmo.bottom_radius_m
                                            : atmosphere::aerial_perspective_depth_m(atmo, camera_altitude));
-    const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag");
+    // Its marches take the sun's transmittance at every node: without the partial disc where
+    // the sun clears every horizon in the volume's reach (as the shade pass's volume variant).
+    const bool sun_clear = options.specialise_effects && !outside &&
+                           sun_clear_of_horizon(atmo, cam_rel_planet, vu.sun_direction, camera_altitude);
+    const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag",
+                                    sun_clear ? "#define LUT_SUN_CLEAR_OF_HORIZON 1\n" : "");
     glUseProgram(ap.id());
     set_view_uniforms(ap, vu);
     bind_tables(ap);
