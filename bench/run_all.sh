@@ -26,6 +26,8 @@ echo "== every Figure 4 scene against the exact reference, per pixel (issue 13) 
 "$build/bench/render/bench_figure4_reference" --out "$out/render" --width 120 --height 90
 echo "== the aerial-perspective volume's knobs: error against the reference vs update time =="
 bench/render/aerial_knobs.sh "$build" "$out/render"
+echo "== the Figure 4 frame with every method (lut twice, none, tables; ORRERY_OLD=binary for a side-by-side) =="
+bench/render/frame_table.sh "$build/apps/orrery/orrery" "${ORRERY_OLD:-$build/apps/orrery/orrery}" | tee "$out/render/frame_table.md"
 echo "== drawing into a host framebuffer (issue 17) =="
 "$build/bench/render/bench_host_target" --frames 9 | tee "$out/host_target.txt"
 echo "results in $out"
