@@ -89,6 +89,11 @@ double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude
   return std::sqrt(h * (2.0 * rb + h)) + std::sqrt(summit * (2.0 * rb + summit));
 }
 
+bool space_sky_view(const AtmosphereParameters& p, double r_m) {
+  if (p.empty() || !(r_m > p.top_radius_m)) return false;
+  return std::asin(p.top_radius_m / r_m) - std::asin(p.bottom_radius_m / r_m) > kSpaceSkyViewBandRad;
+}
+
 std::uint64_t multiple_scattering_key(const AtmosphereParameters& p, const TransmittanceTable& transmittance,
                                       const LutSpec& spec) {
   Hasher h;
@@ -245,7 +250,9 @@ SkyViewTable LutEvaluator::sky_view(double r_m, double mu_s, bool with_ms) const
   SkyViewTable t;
   t.size_azimuth = spec.sky_view_azimuth;
   t.size_zenith = spec.sky_view_zenith;
-  t.r_m = std::clamp(r_m, impl_->params.bottom_radius_m, impl_->params.top_radius_m);
+  // From space (space_sky_view) the viewer's own radius: the rows span its limb band.
+  const bool from_space = space_sky_view(impl_->params, r_m);
+  t.r_m = from_space ? r_m : std::clamp(r_m, impl_->params.bottom_radius_m, impl_->params.top_radius_m);
   t.altitude_m = t.r_m - impl_->params.bottom_radius_m;
   t.mu_s = clamp_cosine(mu_s);
   std::size_t n = static_cast<std::size_t>(t.size_azimuth) * t.size_zenith;
@@ -255,6 +262,7 @@ SkyViewTable LutEvaluator::sky_view(double r_m, double mu_s, bool with_ms) const
   if (impl_->params.empty()) return t;
   glsl::LutShader s = impl_->shader(with_ms);
   s.sky_view_size = {t.size_azimuth, t.size_zenith};
+  if (from_space) s.lut_steps = spec.space_steps;  // each texel marches from where it enters
   parallel_for(static_cast<std::size_t>(t.size_zenith), spec.threads, [&](std::size_t j) {
     for (int i = 0; i < t.size_azimuth; ++i) {
       glsl::LutScattering v = s.sky_view_texel(float(t.r_m), float(t.altitude_m), float(t.mu_s), i, int(j));
@@ -346,9 +354,30 @@ LutResult LutEvaluator::evaluate_ray(double r_m, double mu, double mu_s, double 
     if (!with_ms) out.multiple = glm::dvec3(0.0);
     return out;
   }
+  if (whole && space_sky_view(p, r_m) && !s.lut_hits_ground(v.r, h, v.mu)) {
+    // Just outside the atmosphere, a ray that misses the ground: through a sky-view table for
+    // this viewer, its rows over the limb band (as the renderer's sky pixels when the band is
+    // wide on the screen; the ground's are marched or the volume's).
+    std::shared_ptr<const SkyViewTable> sky;
+    auto key = std::make_tuple(r_m, double(clamp_cosine(mu_s)), with_ms);
+    {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      auto it = impl_->sky_cache.find(key);
+      if (it != impl_->sky_cache.end()) sky = it->second;
+    }
+    if (!sky) {
+      sky = std::make_shared<SkyViewTable>(sky_view(r_m, mu_s, with_ms));
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      if (impl_->sky_cache.size() > 64) impl_->sky_cache.clear();
+      impl_->sky_cache[key] = sky;
+    }
+    out = evaluate_ray(*sky, mu, nu);
+    if (!with_ms) out.multiple = glm::dvec3(0.0);
+    return out;
+  }
   if (whole) {
-    // Outside the atmosphere: no sky-view table; one march from where the ray enters, with
-    // LutSpec::space_steps nodes per piece (as the renderer's sky from space).
+    // Far outside the atmosphere: no sky-view table; one march from where the ray enters,
+    // with LutSpec::space_steps nodes per piece (as the renderer's sky from space).
     s.lut_steps = impl_->spec.space_steps;
     glsl::LutScattering a = s.lut_march(v.r, h, v.mu, v.mu_s, n, -1.0f, glsl::LutShader::kLutSourceSun);
     phase(a);

@@ -537,8 +537,9 @@ struct Renderer::Impl {
   void sky_view_pass(const atmosphere::AtmosphereParameters& atmo, const glm::dvec3& cam_rel_planet,
                      const glm::dvec3& sun_dir, double camera_altitude, int w, int h, FrameStats& stats) {
     double r_cam = glm::length(cam_rel_planet);
-    if (r_cam > atmo.top_radius_m) {
-      stats.pass_reasons["sky_view"] = "skipped: the viewer is outside the atmosphere (per-pixel march)";
+    const bool from_space = r_cam > atmo.top_radius_m;
+    if (from_space && !atmosphere::space_sky_view(atmo, r_cam)) {
+      stats.pass_reasons["sky_view"] = "skipped: the viewer is far outside the atmosphere (per-pixel march)";
       return;
     }
     auto t0 = clock_type::now();
@@ -547,7 +548,8 @@ struct Renderer::Impl {
     const gl::Program& sv = program("fullscreen.vert", "sky_view.frag");
     glUseProgram(sv.id());
     bind_tables(sv);
-    if (lut_gpu.update_sky_view(sv, r_view, std::max(camera_altitude, 0.0), mu_s, options.lut.steps)) {
+    if (lut_gpu.update_sky_view(sv, r_view, std::max(camera_altitude, 0.0), mu_s,
+                                from_space ? options.lut.space_steps : options.lut.steps)) {
       stats.add("render.sky_view_updates");
       stats.passes_run.push_back("sky_view");
       stats.pass_reasons["sky_view"] = "drawn: the viewer's altitude, the sun or the tables changed";
@@ -685,8 +687,8 @@ struct Renderer::Impl {
   // lut_shade.frag whose stencil test picks their pixels: the sky (0), the planet pixels the
   // aerial-perspective volume shades (1), and those the footprint mask sent to a march (2).
   template <class UseProgram>
-  void shade_pass(bool inside, double top_radius_m, bool sun_clear, bool aerial_on, bool multiple, const ViewUniforms& vu,
-                  int w, int h, UseProgram&& use_program, FrameStats& stats) {
+  void shade_pass(bool inside, double top_radius_m, bool sun_clear, bool space_table, bool aerial_on, bool multiple,
+                  const ViewUniforms& vu, int w, int h, UseProgram&& use_program, FrameStats& stats) {
     auto t0 = clock_type::now();
     glDisable(GL_DEPTH_TEST);  // the stencil picks each variant's pixels; the depth stays the planet pass's
     glBindVertexArray(empty_vao.id());
@@ -695,16 +697,19 @@ struct Renderer::Impl {
     auto draw = [&](const char* variant, int stencil, GLenum stencil_op = GL_KEEP, const char* extra = nullptr) {
       std::string defines = std::string("#define ") + variant + " 1\n";
       if (extra) defines += std::string("#define ") + extra + " 1\n";
+      // From space with a sky-view table the sky variant is the inside one (its lookup and
+      // the disc's transmittance handle a viewer outside).
+      const bool table_sky = space_table && std::strcmp(variant, "LUT_SHADE_SKY") == 0;
       // The volume's ground pixels, inside the atmosphere, when the sun clears every point's
       // horizon within the volume's reach: no partial sun's disc to compute (evaluate.glsl).
       const bool clear_variant =
           options.specialise_effects && sun_clear && inside && std::strcmp(variant, "LUT_SHADE_VOLUME") == 0;
       if (clear_variant) defines += "#define LUT_SUN_CLEAR_OF_HORIZON 1\n";
-      if (!inside) defines += "#define LUT_SHADE_SPACE 1\n";
+      if (!inside && !table_sky) defines += "#define LUT_SHADE_SPACE 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
       const gl::Program& prog = program("fullscreen.vert", "lut_shade.frag", defines);
       // The sky from space marches each pixel from where its ray enters: its own steps.
-      const bool space_sky = !inside && std::strcmp(variant, "LUT_SHADE_SKY") == 0;
+      const bool space_sky = !inside && !table_sky && std::strcmp(variant, "LUT_SHADE_SKY") == 0;
       use_program(prog, AtmosphereMethod::lut, space_sky ? options.lut.space_steps : options.lut.steps);
       lut_gpu.bind_aerial_perspective(prog);
       glBindTextureUnit(kGbufferPositionUnit, gbuffer_position.id());
@@ -993,8 +998,9 @@ struct Renderer::Impl {
       stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
     } else if (mode == AtmosphereMethod::lut) {
       shade_pass(glm::length(cam_rel_planet) <= atmo.top_radius_m, atmo.top_radius_m,
-                 sun_clear_of_horizon(atmo, cam_rel_planet, sun_dir, camera_altitude), aerial_on, multiple, vu, w, h,
-                 use_program, stats);
+                 sun_clear_of_horizon(atmo, cam_rel_planet, sun_dir, camera_altitude),
+                 atmosphere::space_sky_view(atmo, glm::length(cam_rel_planet)), aerial_on, multiple, vu, w, h, use_program,
+                 stats);
     } else {
       sky_pass(mode, atmo, p, cam_rel_planet, ground_albedo, albedo_src, use_program, stats);
     }

@@ -546,14 +546,43 @@ float sky_view_cos_phi(float mu, float mu_s, float nu) {
   if (denom < 1e-6f) return 1.0f;
   return clamp((nu - mu * mu_s) / denom, -1.0f, 1.0f);
 }
-// The texel (i, j)'s value: the march along its direction.
+// From space (a viewer above the atmosphere: h > its top's height) the table holds only
+// the rays that cross the atmosphere without meeting the ground, all of its rows: row v at
+// the tangent altitude (the ray's lowest point above the bottom sphere) H (3 v^2 - 2 v^3),
+// crowded at both limbs: at the ground's, where the air is densest and the light changes
+// fastest, and at the top's, where the light falls to 0 as the square root of the depth
+// below the top (linear in v there; H v^2 alone left the top's last 600 m 2.6x too bright).
+// The ground's pixels are the volume's or marched. The viewer's radius r is kept exactly.
+bool sky_view_from_space(float h) {
+  return h > atmosphere_top_radius_m - atmosphere_bottom_radius_m;
+}
+float sky_view_space_mu(float r, float v) {
+  float big_h = atmosphere_top_radius_m - atmosphere_bottom_radius_m;
+  float p = atmosphere_bottom_radius_m + big_h * v * v * (3.0f - 2.0f * v);  // the impact parameter
+  float q = p / r;
+  return -safe_sqrt((1.0f - q) * (1.0f + q));
+}
+float sky_view_space_v(float r, float mu) {
+  float big_h = atmosphere_top_radius_m - atmosphere_bottom_radius_m;
+  float p = r * safe_sqrt((1.0f - mu) * (1.0f + mu));
+  float y = clamp((p - atmosphere_bottom_radius_m) / big_h, 0.0f, 1.0f);
+  return 0.5f - sin(asin(1.0f - 2.0f * y) / 3.0f);  // the inverse of 3 v^2 - 2 v^3
+}
+// The texel (i, j)'s value: the march along its direction (from space: from where it enters).
 LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
   const float pi = 3.14159265358979f;
   float u = float(i) / float(max(sky_view_size.x - 1, 1));
   float phi = pi * u * u;
   float v = (float(j) + 0.5f) / float(sky_view_size.y);
-  float mu = sky_view_mu(h, v);
+  bool space = sky_view_from_space(h);
+  float mu = space ? sky_view_space_mu(r, v) : sky_view_mu(h, v);
   float nu = clamp_cosine(mu * mu_s + safe_sqrt((1.0f - mu * mu) * (1.0f - mu_s * mu_s)) * cos(phi));
+  if (space) {
+    AtmosphereRay e = viewer_at_boundary(r, mu, mu_s, nu, -1.0f);
+    if (e.misses) return lut_zero();
+    return lut_march(e.r, atmosphere_top_radius_m - atmosphere_bottom_radius_m, e.mu, e.mu_s, nu, -1.0f,
+                     kLutSourceSun);
+  }
   return lut_march(r, h, mu, mu_s, nu, -1.0f, kLutSourceSun);
 }
 // A pixel's lookup: both coordinates, the zenith clamped to the texel centres of its own
@@ -562,8 +591,9 @@ vec2 sky_view_uv(float r, float h, float mu, float mu_s, float nu) {
   const float pi = 3.14159265358979f;
   float phi = acos(sky_view_cos_phi(mu, mu_s, nu));
   float u = texel_coord(sqrt(phi / pi), sky_view_size.x);
-  float v = sky_view_v(h, mu);
   float half_texel = 0.5f / float(sky_view_size.y);
+  if (sky_view_from_space(h)) return vec2(u, clamp(sky_view_space_v(r, mu), half_texel, 1.0f - half_texel));
+  float v = sky_view_v(h, mu);
   if (lut_hits_ground(r, h, mu)) v = clamp(v, 0.5f + half_texel, 1.0f - half_texel);
   else v = clamp(v, half_texel, 0.5f - half_texel);
   return vec2(u, v);

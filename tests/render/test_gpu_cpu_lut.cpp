@@ -153,6 +153,23 @@ TEST(GpuCpuLut, SkyFromSpace) {
   EXPECT_LE(c.median_rel, 1e-3);
 }
 
+// Just outside the atmosphere (400 km, the limb band 1.6 degrees wide: space_sky_view) the
+// sky goes through a sky-view table whose rows span the band (sky_view_from_space), the GPU's
+// against the CPU evaluator's; in daylight and with the terminator across the limb.
+TEST(GpuCpuLut, SkyFromLowOrbitThroughItsOwnTable) {
+  const scene::CameraPose pose{10.0, 20.0, 4.0e5, 90.0, -15.0, 60.0};
+  const atmosphere::TableSet& t = *tables();
+  const double r = t.params.bottom_radius_m + 4.0e5;
+  ASSERT_TRUE(atmosphere::space_sky_view(t.params, r));
+  EXPECT_FALSE(atmosphere::space_sky_view(t.params, t.params.bottom_radius_m + 2.5e6));  // far: marched
+  for (double zenith : {40.0, 95.0}) {
+    Result c = compare(pose, zenith, 100.0);
+    EXPECT_GT(c.sky, 100) << "sun zenith " << zenith;
+    EXPECT_GE(c.psnr, 45.0) << "sun zenith " << zenith;
+    EXPECT_LE(c.median_rel, 1e-3) << "sun zenith " << zenith;
+  }
+}
+
 // The sky-view table is re-rendered only when the viewer's altitude or the sun changed, and
 // the multiple-scattering table only when its inputs changed (frame-stats counters).
 TEST(GpuCpuLut, SkyViewRendersOnlyWhenItsInputsChange) {

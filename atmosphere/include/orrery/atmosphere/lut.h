@@ -43,6 +43,16 @@ std::optional<std::string> lut_spec_error(const LutSpec& spec);
 // to the farthest terrain it can see, its horizon plus the horizon of a 10 km summit beyond.
 double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude_m);
 
+// Whether a viewer at radius r_m outside the atmosphere gets a sky-view table (its rows then
+// span the rays between the top's limb and the ground's: sky_view_from_space in lut.glsl):
+// when that band is wider than kSpaceSkyViewBandRad as seen from r_m. Farther out it is a thin
+// ring, marched per pixel (LutSpec::space_steps). The rows span the band whatever its width,
+// so the choice is one of cost: at 800 x 600 and 60 degrees a 1 degree band is ~10 pixels
+// wide, so a ring of a thousand pixels marches about as many rays as the table's 96 x 128
+// texels. The renderer and LutEvaluator both ask here.
+constexpr double kSpaceSkyViewBandRad = 1.0 * 3.14159265358979323846 / 180.0;
+bool space_sky_view(const AtmosphereParameters& p, double r_m);
+
 // Psi_ms (radiance per unit sun irradiance and scattering coefficient of all orders >= 2)
 // over x = sun angle (multiple_scattering_u in lut.glsl: crowded at the horizon) and
 // y = height (linear), with the second order's angular shape. rgba: the GPU's texture,
