@@ -216,6 +216,20 @@ struct LutEvaluator::Impl {
   mutable std::map<std::tuple<double, double, bool>, std::shared_ptr<const SkyViewTable>> sky_cache;
 
   const glsl::LutShader& shader(bool with_ms) const { return with_ms ? multiple : single; }
+  // The sky-view table for key, built by build() on a miss (at most 64 are kept).
+  template <class Build>
+  std::shared_ptr<const SkyViewTable> sky_for(const std::tuple<double, double, bool>& key, Build&& build) const {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      auto it = sky_cache.find(key);
+      if (it != sky_cache.end()) return it->second;
+    }
+    auto sky = std::make_shared<const SkyViewTable>(build());
+    std::lock_guard<std::mutex> lock(mutex);
+    if (sky_cache.size() > 64) sky_cache.clear();
+    sky_cache[key] = sky;
+    return sky;
+  }
 };
 
 LutEvaluator::LutEvaluator(const AtmosphereParameters& params, const LutSpec& spec, const TableSpec& t_spec)
@@ -337,19 +351,8 @@ LutResult LutEvaluator::evaluate_ray(double r_m, double mu, double mu_s, double 
   };
   if (whole && !v.outside) {
     // Inside: through the sky-view table for this viewer, as the renderer does per pixel.
-    std::shared_ptr<const SkyViewTable> sky;
-    auto key = std::make_tuple(r_m, double(v.mu_s), with_ms);
-    {
-      std::lock_guard<std::mutex> lock(impl_->mutex);
-      auto it = impl_->sky_cache.find(key);
-      if (it != impl_->sky_cache.end()) sky = it->second;
-    }
-    if (!sky) {
-      sky = std::make_shared<SkyViewTable>(sky_view(std::max(r_m, p.bottom_radius_m), v.mu_s, with_ms));
-      std::lock_guard<std::mutex> lock(impl_->mutex);
-      if (impl_->sky_cache.size() > 64) impl_->sky_cache.clear();
-      impl_->sky_cache[key] = sky;
-    }
+    auto sky = impl_->sky_for(std::make_tuple(r_m, double(v.mu_s), with_ms),
+                              [&] { return sky_view(std::max(r_m, p.bottom_radius_m), v.mu_s, with_ms); });
     out = evaluate_ray(*sky, v.mu, nu);
     if (!with_ms) out.multiple = glm::dvec3(0.0);
     return out;
@@ -358,19 +361,8 @@ LutResult LutEvaluator::evaluate_ray(double r_m, double mu, double mu_s, double 
     // Just outside the atmosphere, a ray that misses the ground: through a sky-view table for
     // this viewer, its rows over the limb band (as the renderer's sky pixels when the band is
     // wide on the screen; the ground's are marched or the volume's).
-    std::shared_ptr<const SkyViewTable> sky;
-    auto key = std::make_tuple(r_m, double(clamp_cosine(mu_s)), with_ms);
-    {
-      std::lock_guard<std::mutex> lock(impl_->mutex);
-      auto it = impl_->sky_cache.find(key);
-      if (it != impl_->sky_cache.end()) sky = it->second;
-    }
-    if (!sky) {
-      sky = std::make_shared<SkyViewTable>(sky_view(r_m, mu_s, with_ms));
-      std::lock_guard<std::mutex> lock(impl_->mutex);
-      if (impl_->sky_cache.size() > 64) impl_->sky_cache.clear();
-      impl_->sky_cache[key] = sky;
-    }
+    auto sky = impl_->sky_for(std::make_tuple(r_m, double(clamp_cosine(mu_s)), with_ms),
+                              [&] { return sky_view(r_m, mu_s, with_ms); });
     out = evaluate_ray(*sky, mu, nu);
     if (!with_ms) out.multiple = glm::dvec3(0.0);
     return out;
