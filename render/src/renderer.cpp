@@ -584,8 +584,8 @@ struct Renderer::Impl {
                                            : atmosphere::aerial_perspective_depth_m(atmo, camera_altitude));
     // Its marches take the sun's transmittance at every node: without the partial disc where
     // the sun clears every horizon in the volume's reach (as the shade pass's volume variant).
-    const bool sun_clear = options.specialise_effects && !outside &&
-                           sun_clear_of_horizon(atmo, cam_rel_planet, vu.sun_direction, camera_altitude);
+    const bool sun_clear =
+        options.specialise_effects && sun_clear_of_horizon(atmo, cam_rel_planet, vu.sun_direction, camera_altitude);
     const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag",
                                     sun_clear ? "#define LUT_SUN_CLEAR_OF_HORIZON 1\n" : "");
     glUseProgram(ap.id());
@@ -641,8 +641,9 @@ struct Renderer::Impl {
   }
 
   // Whether the sun's whole disc is above the horizon of every point the aerial-perspective
-  // volume's ground pixels can reach (within its depth of the viewer, at any altitude): its
-  // elevation at the viewer, less the angle that depth subtends at the planet's centre, clears
+  // volume and its ground pixels can reach (inside: within its depth of the viewer; from
+  // space: any point of the atmosphere a ray from the viewer crosses), at any altitude: its
+  // elevation at the viewer, less the angle that reach subtends at the planet's centre, clears
   // the disc's radius by half a degree (a point's horizon only dips with altitude). Then
   // transmittance_to_sun's partial-disc part is 1 there, and LUT_SUN_CLEAR_OF_HORIZON
   // compiles it out: the same numbers (its fast path returned exactly 1) for 10-15 % of that
@@ -650,9 +651,14 @@ struct Renderer::Impl {
   static bool sun_clear_of_horizon(const atmosphere::AtmosphereParameters& atmo, const glm::dvec3& cam_rel_planet,
                                    const glm::dvec3& sun_dir, double camera_altitude) {
     const double r = glm::length(cam_rel_planet);
-    if (!(r > 0.0) || r > atmo.top_radius_m) return false;
+    if (!(r > 0.0)) return false;
     const double elevation = std::asin(std::clamp(glm::dot(cam_rel_planet / r, glm::normalize(sun_dir)), -1.0, 1.0));
-    const double reach = atmosphere::aerial_perspective_depth_m(atmo, camera_altitude) / atmo.bottom_radius_m;  // as the volume
+    // The reach as an angle at the planet's centre. Inside: the volume's depth. From space:
+    // every point of a ray from the viewer that lies in the atmosphere, to the far exit of a
+    // ray grazing the ground (the visible cap, acos(rb / r), and beyond it acos(rb / rt)).
+    const double rb = atmo.bottom_radius_m, rt = atmo.top_radius_m;
+    const double reach = r > rt ? std::acos(rb / r) + std::acos(rb / rt)
+                                : atmosphere::aerial_perspective_depth_m(atmo, camera_altitude) / rb;  // as the volume
     return elevation - reach > atmo.sun_angular_radius_rad + 0.5 * 3.14159265358979 / 180.0;
   }
 
@@ -703,7 +709,7 @@ struct Renderer::Impl {
       // The volume's ground pixels, inside the atmosphere, when the sun clears every point's
       // horizon within the volume's reach: no partial sun's disc to compute (evaluate.glsl).
       const bool clear_variant =
-          options.specialise_effects && sun_clear && inside && std::strcmp(variant, "LUT_SHADE_VOLUME") == 0;
+          options.specialise_effects && sun_clear && std::strcmp(variant, "LUT_SHADE_VOLUME") == 0;
       if (clear_variant) defines += "#define LUT_SUN_CLEAR_OF_HORIZON 1\n";
       if (!inside && !table_sky) defines += "#define LUT_SHADE_SPACE 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
@@ -785,7 +791,7 @@ struct Renderer::Impl {
     stats.passes_run.push_back("shade");
     std::string how = aerial_on ? "drawn: sky and planet once per pixel, aerial perspective from the volume"
                                 : "drawn: sky and planet once per pixel, one march per planet pixel";
-    if (options.specialise_effects && sun_clear && inside && aerial_on)
+    if (options.specialise_effects && sun_clear && aerial_on)
       how += "; the sun's partial disc compiled out (clear of every horizon in reach)";
     if (!multiple) how += options.specialise_effects ? "; multiple scattering compiled out" : "; multiple scattering off";
     else if (!frame_shape)

@@ -335,8 +335,11 @@ TEST(GpuCpuLut, GroundFromSpaceThroughTheAerialPerspective) {
 
 // A shader specialised to the frame's effects (multiple scattering compiled out) renders
 // what the general one renders with the effect switched off by uniform; the stats say which.
+// The ground pose and the low orbit (400 km, the sun 40 degrees up) also get the sun clear of
+// every horizon in reach (LUT_SUN_CLEAR_OF_HORIZON), from inside and from space.
 TEST(GpuCpuLut, SpecialisedVariantsRenderWhatTheGeneralOneDid) {
-  for (auto pose : {scene::CameraPose{45.0, 7.0, 1500.0, 90.0, -5.0, 70.0}, scene::CameraPose{10.0, 20.0, 2.5e6, 0.0, -60.0, 60.0}}) {
+  for (auto pose : {scene::CameraPose{45.0, 7.0, 1500.0, 90.0, -5.0, 70.0}, scene::CameraPose{10.0, 20.0, 2.5e6, 0.0, -60.0, 60.0},
+                    scene::CameraPose{10.0, 20.0, 4.0e5, 0.0, -60.0, 60.0}}) {
     std::vector<float> img[2];
     std::string reasons[2];
     for (int specialise = 0; specialise < 2; ++specialise) {
@@ -366,6 +369,9 @@ TEST(GpuCpuLut, SpecialisedVariantsRenderWhatTheGeneralOneDid) {
     EXPECT_LE(worst, 1e-4) << "altitude " << pose.alt_m;
     EXPECT_NE(reasons[1].find("compiled out"), std::string::npos) << reasons[1];
     EXPECT_EQ(reasons[0].find("compiled out"), std::string::npos) << reasons[0];
+    if (pose.alt_m != 2.5e6) {  // far away the terminator is in reach
+      EXPECT_NE(reasons[1].find("partial disc compiled out"), std::string::npos) << reasons[1];
+    }
   }
 }
 
