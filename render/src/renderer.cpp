@@ -563,8 +563,11 @@ struct Renderer::Impl {
 
   // The lut method's aerial-perspective volume: redrawn when the view, the sun or the tables
   // changed; none when the renderer asks for per-pixel marches.
+  // sun_clear: the frame's sun_clear_of_horizon (with specialise_effects), shared with the
+  // shade pass.
   bool aerial_perspective_pass(const atmosphere::AtmosphereParameters& atmo, const glm::dvec3& cam_rel_planet,
-                               double camera_altitude, const ViewUniforms& vu, int w, int h, FrameStats& stats) {
+                               double camera_altitude, bool sun_clear, const ViewUniforms& vu, int w, int h,
+                               FrameStats& stats) {
     if (!options.lut_aerial_volume) {
       stats.pass_reasons["aerial_perspective"] = "skipped: per-pixel marches (RendererOptions::lut_aerial_volume)";
       return false;
@@ -584,8 +587,6 @@ struct Renderer::Impl {
                                            : atmosphere::aerial_perspective_depth_m(atmo, camera_altitude));
     // Its marches take the sun's transmittance at every node: without the partial disc where
     // the sun clears every horizon in the volume's reach (as the shade pass's volume variant).
-    const bool sun_clear =
-        options.specialise_effects && sun_clear_of_horizon(atmo, cam_rel_planet, vu.sun_direction, camera_altitude);
     const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag",
                                     sun_clear ? "#define LUT_SUN_CLEAR_OF_HORIZON 1\n" : "");
     glUseProgram(ap.id());
@@ -693,6 +694,7 @@ struct Renderer::Impl {
   // lut_shade.frag whose stencil test picks their pixels: the sky (0), the planet pixels the
   // aerial-perspective volume shades (1), and those the footprint mask sent to a march (2).
   template <class UseProgram>
+  // sun_clear: as for the volume's pass (specialise_effects included).
   void shade_pass(bool inside, double top_radius_m, bool sun_clear, bool space_table, bool aerial_on, bool multiple,
                   const ViewUniforms& vu, int w, int h, UseProgram&& use_program, FrameStats& stats) {
     auto t0 = clock_type::now();
@@ -706,10 +708,9 @@ struct Renderer::Impl {
       // From space with a sky-view table the sky variant is the inside one (its lookup and
       // the disc's transmittance handle a viewer outside).
       const bool table_sky = space_table && std::strcmp(variant, "LUT_SHADE_SKY") == 0;
-      // The volume's ground pixels, inside the atmosphere, when the sun clears every point's
-      // horizon within the volume's reach: no partial sun's disc to compute (evaluate.glsl).
-      const bool clear_variant =
-          options.specialise_effects && sun_clear && std::strcmp(variant, "LUT_SHADE_VOLUME") == 0;
+      // The volume's ground pixels when the sun clears every point's horizon within reach (from
+      // inside or from space): no partial sun's disc to compute (evaluate.glsl).
+      const bool clear_variant = sun_clear && std::strcmp(variant, "LUT_SHADE_VOLUME") == 0;
       if (clear_variant) defines += "#define LUT_SUN_CLEAR_OF_HORIZON 1\n";
       if (!inside && !table_sky) defines += "#define LUT_SHADE_SPACE 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
@@ -791,7 +792,7 @@ struct Renderer::Impl {
     stats.passes_run.push_back("shade");
     std::string how = aerial_on ? "drawn: sky and planet once per pixel, aerial perspective from the volume"
                                 : "drawn: sky and planet once per pixel, one march per planet pixel";
-    if (options.specialise_effects && sun_clear && aerial_on)
+    if (sun_clear && aerial_on)
       how += "; the sun's partial disc compiled out (clear of every horizon in reach)";
     if (!multiple) how += options.specialise_effects ? "; multiple scattering compiled out" : "; multiple scattering off";
     else if (!frame_shape)
@@ -988,9 +989,12 @@ struct Renderer::Impl {
     // The lut method's sky-view table, when the viewer is inside the atmosphere and its
     // altitude, the sun or the tables changed.
     bool aerial_on = false;
+    // One answer per frame for the volume's pass and the shade pass (LUT_SUN_CLEAR_OF_HORIZON).
+    const bool sun_clear =
+        options.specialise_effects && sun_clear_of_horizon(atmo, cam_rel_planet, sun_dir, camera_altitude);
     if (mode == AtmosphereMethod::lut) {
       sky_view_pass(atmo, cam_rel_planet, sun_dir, camera_altitude, w, h, stats);
-      aerial_on = aerial_perspective_pass(atmo, cam_rel_planet, camera_altitude, vu, w, h, stats);
+      aerial_on = aerial_perspective_pass(atmo, cam_rel_planet, camera_altitude, sun_clear, vu, w, h, stats);
     }
 
     planet_pass(mode, multiple, p, cam_rel_planet, terrain_list, albedo_src, ground_albedo, use_program, stats);
@@ -1004,8 +1008,7 @@ struct Renderer::Impl {
       stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
     } else if (mode == AtmosphereMethod::lut) {
       shade_pass(glm::length(cam_rel_planet) <= atmo.top_radius_m, atmo.top_radius_m,
-                 sun_clear_of_horizon(atmo, cam_rel_planet, sun_dir, camera_altitude),
-                 atmosphere::space_sky_view(atmo, glm::length(cam_rel_planet)), aerial_on, multiple, vu, w, h, use_program,
+                 sun_clear, atmosphere::space_sky_view(atmo, glm::length(cam_rel_planet)), aerial_on, multiple, vu, w, h, use_program,
                  stats);
     } else {
       sky_pass(mode, atmo, p, cam_rel_planet, ground_albedo, albedo_src, use_program, stats);

@@ -150,11 +150,7 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   if (2 * (walk_at + kWalkAhead) + 1 < walk_prev.size()) {
     const std::uint32_t pn = walk_prev[2 * (walk_at + kWalkAhead)], ps = walk_prev[2 * (walk_at + kWalkAhead) + 1];
     if (pn < pool.size()) __builtin_prefetch(&pool[pn]);
-    if (ps < block_cpu.size()) {
-      const char* at = reinterpret_cast<const char*>(&block_cpu[ps]);
-      for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64)
-        __builtin_prefetch(at + line);
-    }
+    if (ps < block_cpu.size()) prefetch_block(ps);
   }
   ++walk_at;
   // The children's blocks (last frame's slots) are far apart in block_cpu, and reading
@@ -171,10 +167,7 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
         __builtin_prefetch(g + 128);
       }
       const std::uint32_t b = ce.block;
-      if (b == 0 || b - 1 >= block_cpu.size()) continue;
-      const char* at = reinterpret_cast<const char*>(&block_cpu[b - 1]);
-      for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64)
-        __builtin_prefetch(at + line);
+      if (b != 0 && b - 1 < block_cpu.size()) prefetch_block(b - 1);
     }
   }
   path[k] = i;

@@ -474,8 +474,12 @@ struct TerrainLod::Impl {
   std::uint32_t common_ancestor(int k, std::int64_t ix, std::int64_t iy, int d, int known_from) const {
     const std::int64_t cells = std::int64_t(1) << k, nix = ix + kDi[d], niy = iy + kDj[d];
     if (nix < 0 || nix >= cells || niy < 0 || niy >= cells) return 0;
-    const int kc = k - static_cast<int>(std::bit_width(static_cast<std::uint64_t>((ix ^ nix) | (iy ^ niy))));
+    const int kc = common_level(k, ix, iy, nix, niy);
     return kc >= known_from ? select_path[kc] : 0;
+  }
+  // The level of the lowest common ancestor of two level-k nodes of one tile.
+  static int common_level(int k, std::int64_t ix, std::int64_t iy, std::int64_t nix, std::int64_t niy) {
+    return k - static_cast<int>(std::bit_width(static_cast<std::uint64_t>((ix ^ nix) | (iy ^ niy))));
   }
 
   // Splits node (tile, k, ix, iy) and its ancestors; k0/i0: a known ancestor to search from.
@@ -487,8 +491,7 @@ struct TerrainLod::Impl {
   std::uint32_t neighbour_index(int tile, int k, std::int64_t ix, std::int64_t iy, int nt, std::int64_t nix,
                                 std::int64_t niy) {
     if (nt != tile) return find(nt, k, nix, niy);
-    std::uint64_t diff = static_cast<std::uint64_t>((ix ^ nix) | (iy ^ niy));
-    int kc = k - static_cast<int>(std::bit_width(diff));  // the lowest common ancestor's level
+    const int kc = common_level(k, ix, iy, nix, niy);
     return find(tile, k, nix, niy, kc, path[kc]);
   }
 
@@ -575,6 +578,11 @@ struct TerrainLod::Impl {
     glm::dvec3 corner[4];  // NW NE SE SW
   };
   static int added_index(int slot) { return slot == 0 ? 0 : slot - kFanFirstEdge + 1; }
+  // Asks for the lines of a block the walk reads (all but the corners), ahead of its use.
+  void prefetch_block(std::uint32_t slot) const {
+    const char* at = reinterpret_cast<const char*>(&block_cpu[slot]);
+    for (std::size_t line = 0; line < sizeof(BlockCpu) - sizeof(BlockCpu::corner); line += 64) __builtin_prefetch(at + line);
+  }
   TerrainDrawList* list = nullptr;
   const TerrainDrawList* bound_list = nullptr;  // the list whose blocks block_cpu mirrors
   std::vector<BlockCpu> block_cpu;

@@ -72,8 +72,7 @@ void TerrainLod::Impl::balance() {
       if (!tile_vis[nt]) continue;  // wholly behind the horizon: never drawn
       // Search for the neighbour's parent from the lowest common ancestor where it is known.
       if (sp.from[n] && nt == tile) {
-        const int kc = k - static_cast<int>(std::bit_width(static_cast<std::uint64_t>((ix ^ nix) | (iy ^ niy))));
-        force_split(nt, k - 1, nix >> 1, niy >> 1, kc, sp.from[n]);
+        force_split(nt, k - 1, nix >> 1, niy >> 1, common_level(k, ix, iy, nix, niy), sp.from[n]);
       } else {
         force_split(nt, k - 1, nix >> 1, niy >> 1);
       }
