@@ -333,6 +333,32 @@ TEST(GpuCpuLut, GroundFromSpaceThroughTheAerialPerspective) {
   EXPECT_LE(volume.median_rel, 3e-3);
 }
 
+namespace {
+
+// One lut frame of the smooth sphere, 40 x 30, with the sun at sun_zenith (azimuth 100):
+// its linear HDR image and its frame stats. opt: the test's options on top of lut and the
+// sphere.
+struct LutFrame {
+  std::vector<float> hdr;
+  FrameStats stats;
+};
+LutFrame render_lut_frame(const scene::CameraPose& pose, double sun_zenith, render::RendererOptions opt) {
+  test::gl_context().make_current();
+  Engine engine;
+  scene::create_planet(engine, "earth", {true, false});
+  scene::create_camera(engine, pose);
+  scene::set_sun_zenith_azimuth(engine, sun_zenith, 100.0);
+  engine.update(0);
+  opt.method = render::AtmosphereMethod::lut;
+  opt.force_sphere = true;
+  render::Renderer r(engine, test::gl_context(), opt);
+  r.set_tables_override(tables());
+  r.draw(40, 30);
+  return {r.read_hdr().rgba, engine.last_stats()};
+}
+
+}  // namespace
+
 // A shader specialised to the frame's effects (multiple scattering compiled out) renders
 // what the general one renders with the effect switched off by uniform; the stats say which.
 // The ground pose and the low orbit (400 km, the sun 40 degrees up) also get the sun clear of
@@ -343,24 +369,14 @@ TEST(GpuCpuLut, SpecialisedVariantsRenderWhatTheGeneralOneDid) {
     std::vector<float> img[2];
     std::string reasons[2];
     for (int specialise = 0; specialise < 2; ++specialise) {
-      test::gl_context().make_current();
-      Engine engine;
-      scene::create_planet(engine, "earth", {true, false});
-      scene::create_camera(engine, pose);
-      scene::set_sun_zenith_azimuth(engine, 50.0, 100.0);
-      engine.update(0);
       render::RendererOptions opt;
-      opt.method = render::AtmosphereMethod::lut;
-      opt.force_sphere = true;
       opt.multiple_scattering = false;
       opt.specialise_effects = specialise != 0;
-      render::Renderer r(engine, test::gl_context(), opt);
-      r.set_tables_override(tables());
-      r.draw(40, 30);
-      img[specialise] = r.read_hdr().rgba;
-      reasons[specialise] = engine.last_stats().pass_reasons.at("shade");
-      EXPECT_EQ(engine.last_stats().pass_reasons.at("effects").find("multiple_scattering"), std::string::npos);
-      EXPECT_EQ(engine.last_stats().pass_reasons.at("multiple_scattering").rfind("skipped", 0), 0u);
+      LutFrame f = render_lut_frame(pose, 50.0, opt);
+      img[specialise] = f.hdr;
+      reasons[specialise] = f.stats.pass_reasons.at("shade");
+      EXPECT_EQ(f.stats.pass_reasons.at("effects").find("multiple_scattering"), std::string::npos);
+      EXPECT_EQ(f.stats.pass_reasons.at("multiple_scattering").rfind("skipped", 0), 0u);
     }
     ASSERT_EQ(img[0].size(), img[1].size());
     double worst = 0;
@@ -384,23 +400,13 @@ TEST(GpuCpuLut, MultipleScatteringShapeVariantAndSwitch) {
   std::vector<float> img[3];
   std::string effects[3], shade[3];
   for (int run = 0; run < 3; ++run) {  // 0: shape off, general; 1: off, specialised; 2: on
-    test::gl_context().make_current();
-    Engine engine;
-    scene::create_planet(engine, "earth", {true, false});
-    scene::create_camera(engine, pose);
-    scene::set_sun_zenith_azimuth(engine, 80.0, 100.0);
-    engine.update(0);
     render::RendererOptions opt;
-    opt.method = render::AtmosphereMethod::lut;
-    opt.force_sphere = true;
     opt.lut.multiple_scattering_shape = run == 2;
     opt.specialise_effects = run != 0;
-    render::Renderer r(engine, test::gl_context(), opt);
-    r.set_tables_override(tables());
-    r.draw(40, 30);
-    img[run] = r.read_hdr().rgba;
-    effects[run] = engine.last_stats().pass_reasons.at("effects");
-    shade[run] = engine.last_stats().pass_reasons.at("shade");
+    LutFrame f = render_lut_frame(pose, 80.0, opt);
+    img[run] = f.hdr;
+    effects[run] = f.stats.pass_reasons.at("effects");
+    shade[run] = f.stats.pass_reasons.at("shade");
   }
   ASSERT_EQ(img[0].size(), img[1].size());
   double same = 0, changed = 0;
