@@ -2,7 +2,8 @@
 // sky-view table <= 5 ms, multiple-scattering table <= 50 ms, a parameter change to new tables
 // <= 100 ms): median of --repeat runs each. Under `valgrind --tool=callgrind` it gives
 // instruction counts, which do not depend on the machine's load.
-//   bench_lut_frame [--repeat N] [--threads T] [--params earth|mars]
+//   bench_lut_frame [--repeat N] [--threads T] [--params earth|mars] [--only sky-view]
+// --only sky-view times the sky view alone (for a profiler: perf record sees nothing else).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -20,13 +21,16 @@ int main(int argc, char** argv) {
   int repeat = 5;
   unsigned threads = 1;
   std::string params = "earth";
+  std::string only;
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i];
     if (a == "--repeat") repeat = std::max(1, std::atoi(argv[i + 1]));
     else if (a == "--threads") threads = static_cast<unsigned>(std::max(0, std::atoi(argv[i + 1])));
     else if (a == "--params") params = argv[i + 1];
+    else if (a == "--only" && std::string(argv[i + 1]) == "sky-view") only = argv[i + 1];
     else {
-      std::fprintf(stderr, "usage: bench_lut_frame [--repeat N] [--threads T] [--params earth|mars]\n");
+      std::fprintf(stderr, "usage: bench_lut_frame [--repeat N] [--threads T] [--params earth|mars] "
+                           "[--only sky-view]\n");
       return 2;
     }
   }
@@ -37,6 +41,24 @@ int main(int argc, char** argv) {
     return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
   };
   std::vector<double> columns, transmittance, multiple, sky, sky_single, mie_change, rayleigh_change;
+  if (only == "sky-view") {
+    LutEvaluator lut(p, spec);
+    for (int i = 0; i < repeat; ++i) {
+      auto t0 = clock_type::now();
+      SkyViewTable s = lut.sky_view(p.bottom_radius_m + 1000.0, 0.3 + 0.01 * i, true);
+      sky.push_back(ms(t0));
+      t0 = clock_type::now();
+      s = lut.sky_view(p.bottom_radius_m + 1000.0, 0.3 + 0.01 * i, false);
+      sky_single.push_back(ms(t0));
+    }
+    std::sort(sky.begin(), sky.end());
+    std::sort(sky_single.begin(), sky_single.end());
+    std::printf("%s, %u thread(s), median of %d:\n  sky view (%dx%d, %d steps) %.2f ms with multiple scattering, "
+                "%.2f ms without\n",
+                params.c_str(), threads, repeat, spec.sky_view_azimuth, spec.sky_view_zenith, spec.steps,
+                sky[sky.size() / 2], sky_single[sky_single.size() / 2]);
+    return 0;
+  }
   for (int i = 0; i < repeat; ++i) {
     // A geometry change (here the Rayleigh scale height): the transmittance is integrated
     // again, from its column densities up.

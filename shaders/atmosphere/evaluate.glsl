@@ -96,70 +96,125 @@ float horizon_distance(float r) {
 float horizon_mu(float r) { return -horizon_distance(r) / r; }
 
 // ---- 2D transmittance table (x = angle, y = height) ----
-vec2 transmittance_uv(float r, float mu) {
+// What a lookup of the sun's transmittance at radius r owes to r alone (sun_at_radius): a
+// march's node computes it once, whatever direction the sun is in, and the CPU's sky view
+// shares its nodes (and so these) between all the azimuths of a row.
+struct SunAtRadius {
+  float r;
+  float r2;          // r * r
+  float above;       // r^2 - rb^2, as (r - rb)(r + rb)
+  float rho;         // horizon_distance(r)
+  float horizon_mu;  // horizon_mu(r)
+  float visible_hi;  // sun_visible_fraction: 1 above this sun cosine, 0 below visible_lo
+  float visible_lo;
+  float room;        // rt^2 - r^2, as (rt - r)(rt + r)
+  float d_min;       // the table's angle coordinate: the distance to the top, from d_min
+  float d_span;      // (zenith) over d_span (to the horizon)
+  float v;           // the table's height coordinate
+};
+SunAtRadius sun_at_radius(float r) {
   float rb = atmosphere_bottom_radius_m;
   float rt = atmosphere_top_radius_m;
-  float u_mu;
+  SunAtRadius a;
+  a.r = r;
+  a.r2 = r * r;
+  a.above = (r - rb) * (r + rb);
+  a.rho = safe_sqrt(a.above);
+  a.horizon_mu = -a.rho / r;
+  // Fast paths of sun_visible_fraction, the disc wholly above or below the horizon (no
+  // inverse trigonometry): cos(horizon zenith -+ alpha) with cos(horizon zenith) = -rho / r,
+  // sin = rb / r, and alpha <= 0.1 rad (cos alpha ~ 1 - alpha^2 / 2 to 4e-6, only the
+  // threshold moves).
+  float alpha0 = atmosphere_sun_angular_radius_rad;
+  float ca = 1.0f - 0.5f * alpha0 * alpha0;
+  float sa = alpha0;
+  float s_zh = rb / r;
+  a.visible_hi = a.horizon_mu * ca + s_zh * sa + 1e-6f;
+  a.visible_lo = a.horizon_mu * ca - s_zh * sa - 1e-6f;
+  a.room = (rt - r) * (rt + r);
   float u_h;
   if (atmosphere_parameterisation == 0) {
     // Paper / O'Neil: linear in height and in cos(angle) over [-1, 1].
     u_h = (r - rb) / (rt - rb);
-    u_mu = 0.5f * (mu + 1.0f);
+    a.d_min = 0.0f;
+    a.d_span = 1.0f;
   } else {
     // Bruneton 2017: sqrt(r^2 - rb^2) for height, distance to the top for the angle
     // (zenith at 0, horizon at 1; rays below the horizon are in the shadow anyway).
     float big_h = horizon_distance(rt);
-    float rho = horizon_distance(r);
-    float d_min = rt - r;
-    float d_max = rho + big_h;
-    u_h = rho / big_h;
-    u_mu = (distance_to_top(r, mu) - d_min) / (d_max - d_min);
+    a.d_min = rt - r;
+    a.d_span = (a.rho + big_h) - a.d_min;
+    u_h = a.rho / big_h;
   }
-  return vec2(texel_coord(clamp(u_mu, 0.0f, 1.0f), atmosphere_transmittance_size.x),
-              texel_coord(clamp(u_h, 0.0f, 1.0f), atmosphere_transmittance_size.y));
+  a.v = texel_coord(clamp(u_h, 0.0f, 1.0f), atmosphere_transmittance_size.y);
+  return a;
+}
+// A placeholder for a state no lookup reads (lut_view_start's).
+SunAtRadius sun_at_no_radius() {
+  SunAtRadius a;
+  a.r = 0.0f;
+  a.r2 = 0.0f;
+  a.above = 0.0f;
+  a.rho = 0.0f;
+  a.horizon_mu = 0.0f;
+  a.visible_hi = 0.0f;
+  a.visible_lo = 0.0f;
+  a.room = 0.0f;
+  a.d_min = 0.0f;
+  a.d_span = 1.0f;
+  a.v = 0.0f;
+  return a;
+}
+// distance_to_top(a.r, mu), the same operations.
+float distance_to_top_at(SunAtRadius a, float mu) {
+  float root = safe_sqrt(a.r2 * mu * mu + a.room);
+  if (mu > 0.0f) return max(a.room, 0.0f) / max(a.r * mu + root, 1e-30f);
+  return max(-a.r * mu + root, 0.0f);
+}
+vec2 transmittance_uv_at(SunAtRadius a, float mu) {
+  float u_mu;
+  if (atmosphere_parameterisation == 0) u_mu = 0.5f * (mu + 1.0f);
+  else u_mu = (distance_to_top_at(a, mu) - a.d_min) / a.d_span;
+  return vec2(texel_coord(clamp(u_mu, 0.0f, 1.0f), atmosphere_transmittance_size.x), a.v);
+}
+vec2 transmittance_uv(float r, float mu) { return transmittance_uv_at(sun_at_radius(r), mu); }
+vec3 transmittance_to_top_at(SunAtRadius a, float mu) {
+  return vec3(textureLod(atmosphere_transmittance, transmittance_uv_at(a, mu), 0.0f));
 }
 vec3 transmittance_to_top(float r, float mu) {
   return vec3(textureLod(atmosphere_transmittance, transmittance_uv(r, mu), 0.0f));
 }
 
-// Fraction of the sun's disc above the horizon at r; the limb is straight across the
+// Fraction of the sun's disc above the horizon at a.r; the limb is straight across the
 // disc. Horizon zenith angle = pi/2 + atan(rho / rb) (no asin near 1 in float).
-float sun_visible_fraction(float r, float mu_s) {
+float sun_visible_fraction_at(SunAtRadius a, float mu_s) {
   const float pi = 3.14159265358979f;
-  // Fast paths, the disc wholly above or below the horizon (no inverse trigonometry):
-  // cos(horizon zenith -+ alpha) with cos(horizon zenith) = -rho / r, sin = rb / r, and
-  // alpha <= 0.1 rad (cos alpha ~ 1 - alpha^2 / 2 to 4e-6, only the threshold moves).
-  float alpha0 = atmosphere_sun_angular_radius_rad;
-  float rho0 = horizon_distance(r);
-  float ca = 1.0f - 0.5f * alpha0 * alpha0;
-  float sa = alpha0;
-  float c_zh = -rho0 / r;
-  float s_zh = atmosphere_bottom_radius_m / r;
-  if (mu_s >= c_zh * ca + s_zh * sa + 1e-6f) return 1.0f;
-  if (mu_s <= c_zh * ca - s_zh * sa - 1e-6f) return 0.0f;
-  float elevation = 0.5f * pi + atan(horizon_distance(r) / atmosphere_bottom_radius_m) -
-                    acos(clamp_cosine(mu_s));
+  if (mu_s >= a.visible_hi) return 1.0f;
+  if (mu_s <= a.visible_lo) return 0.0f;
+  float elevation = 0.5f * pi + atan(a.rho / atmosphere_bottom_radius_m) - acos(clamp_cosine(mu_s));
   float alpha = atmosphere_sun_angular_radius_rad;
   if (alpha <= 0.0f) return elevation >= 0.0f ? 1.0f : 0.0f;
   float x = clamp(elevation / alpha, -1.0f, 1.0f);
   return 1.0f - (acos(x) - x * sqrt(1.0f - x * x)) / pi;
 }
+float sun_visible_fraction(float r, float mu_s) { return sun_visible_fraction_at(sun_at_radius(r), mu_s); }
 // Eq. 9's T(Pg -> sun): 0 in the planet's shadow; in the penumbra the visible fraction
 // of the disc times the transmittance of its lowest visible ray.
-vec3 transmittance_to_sun(float r, float mu_s) {
+vec3 transmittance_to_sun_at(SunAtRadius a, float mu_s) {
 #if defined(LUT_SUN_CLEAR_OF_HORIZON) && !defined(ORRERY_CPU)
   // A variant for pixels whose points all see the sun's whole disc above their horizon (the
   // renderer checks it per frame): the fraction is 1 and mu_s above the horizon's cosine.
-  return transmittance_to_top(r, mu_s);
+  return transmittance_to_top_at(a, mu_s);
 #endif
   if (atmosphere_sun_angular_radius_rad <= 0.0f) {
-    if (ray_hits_ground(r, mu_s)) return vec3(0.0f);
-    return transmittance_to_top(r, mu_s);
+    if (mu_s < 0.0f && a.r2 * mu_s * mu_s - a.above >= 0.0f) return vec3(0.0f);  // ray_hits_ground
+    return transmittance_to_top_at(a, mu_s);
   }
-  float f = sun_visible_fraction(r, mu_s);
+  float f = sun_visible_fraction_at(a, mu_s);
   if (f <= 0.0f) return vec3(0.0f);
-  return f * transmittance_to_top(r, max(mu_s, horizon_mu(r)));
+  return f * transmittance_to_top_at(a, max(mu_s, a.horizon_mu));
 }
+vec3 transmittance_to_sun(float r, float mu_s) { return transmittance_to_sun_at(sun_at_radius(r), mu_s); }
 // T between the viewer and the point at distance d along its ray, as a ratio of two
 // lookups along upward directions (reversed for rays that hit the ground).
 vec3 transmittance_between(float r, float mu, float d, bool hits_ground) {

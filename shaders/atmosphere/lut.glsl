@@ -142,11 +142,19 @@ float multiple_scattering_mu_s(float u) {  // the inverse: a texel's sun cosine
   float x = 2.0f * u - 1.0f;
   return (x < 0.0f ? -1.0f : 1.0f) * x * x;
 }
-vec2 multiple_scattering_uv(float r, float mu_s, int part) {
+// The height coordinate (what a lookup at radius r owes to r alone: a march's node
+// computes it once, LutViewNode::ms_v), and the lookup's coordinates in part 0 or 1.
+float multiple_scattering_v(float r) {
   float u_h = clamp((r - atmosphere_bottom_radius_m) / (atmosphere_top_radius_m - atmosphere_bottom_radius_m), 0.0f, 1.0f);
+  return texel_coord(u_h, atmosphere_multiple_scattering_size.y);
+}
+vec2 multiple_scattering_uv_at(float ms_v, float mu_s, int part) {
   float u = (float(part) + texel_coord(clamp(multiple_scattering_u(mu_s), 0.0f, 1.0f),
                                        atmosphere_multiple_scattering_size.x)) / 2.0f;
-  return vec2(u, texel_coord(u_h, atmosphere_multiple_scattering_size.y));
+  return vec2(u, ms_v);
+}
+vec2 multiple_scattering_uv(float r, float mu_s, int part) {
+  return multiple_scattering_uv_at(multiple_scattering_v(r), mu_s, part);
 }
 
 // Psi_ms seen along a view ray at a point: the radiance of orders >= 2 per unit sun
@@ -169,7 +177,7 @@ struct LutMultiple {
   vec3 rayleigh;
   vec3 mie;
 };
-LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu) {
+LutMultiple multiple_scattering_toward_at(float ms_v, float mu_s, float mu_v, float nu) {
   LutMultiple o;
   o.rayleigh = vec3(0.0f);
   o.mie = vec3(0.0f);
@@ -177,7 +185,7 @@ LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu
   return o;  // a shader variant without it (no lookup is compiled in)
 #endif
   if (atmosphere_multiple_scattering_on == 0) return o;
-  vec4 a = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 0), 0.0f);
+  vec4 a = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv_at(ms_v, mu_s, 0), 0.0f);
   vec3 psi = exp(vec3(a));
   o.rayleigh = psi;
   o.mie = psi;
@@ -185,7 +193,7 @@ LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu
   return o;  // a shader variant with Hillaire's isotropic closure (one lookup)
 #endif
   if (atmosphere_multiple_scattering_shape == 0) return o;
-  vec4 b = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv(r, mu_s, 1), 0.0f);
+  vec4 b = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv_at(ms_v, mu_s, 1), 0.0f);
   float m_s = clamp_cosine(mu_s);
   float mu = clamp_cosine(mu_v);
   float sin_s = safe_sqrt((1.0f - m_s) * (1.0f + m_s));
@@ -199,6 +207,9 @@ LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu
                     vec3(0.0f));
   return o;
 }
+LutMultiple multiple_scattering_toward(float r, float mu_s, float mu_v, float nu) {
+  return multiple_scattering_toward_at(multiple_scattering_v(r), mu_s, mu_v, nu);
+}
 
 // One node of lut_integrate's march, what it does not owe to the sun: its place, its air,
 // the view transmittance up to it and the weights of the interval before it. The CPU's sky
@@ -209,6 +220,8 @@ struct LutViewNode {
   float r_t;     // radius
   float mu_v;    // the view direction's zenith cosine there (along the ray, away from the viewer)
   vec3 dens;     // lut_density
+  SunAtRadius sun_r;  // what the sun's transmittance and Psi_ms owe to r_t alone, computed
+  float ms_v;         // once whatever the sun's direction (lut_sun_node)
   vec3 tau;      // optical depth from the ray's start
   vec3 view_t;   // exp(-tau)
   vec3 ray_w;    // the interval before the node (node 0 of a piece: unused): the Rayleigh and
@@ -224,6 +237,8 @@ LutViewNode lut_view_start(float t_a, vec3 tau) {
   v.r_t = 0.0f;
   v.mu_v = 0.0f;
   v.dens = vec3(0.0f);
+  v.sun_r = sun_at_no_radius();
+  v.ms_v = 0.0f;
   v.tau = tau;
   v.view_t = vec3(0.0f);
   v.ray_w = vec3(0.0f);
@@ -257,6 +272,8 @@ LutViewNode lut_view_node(LutViewNode prev, float r, float h, float mu, float t_
   v.r_t = clamp_radius(atmosphere_bottom_radius_m + v.h_t);
   v.mu_v = clamp_cosine((r * mu + v.t) / v.r_t);
   v.dens = lut_density(v.h_t);
+  v.sun_r = sun_at_radius(v.r_t);
+  v.ms_v = multiple_scattering_v(v.r_t);
   vec3 dtau = vec3(0.0f);
   float dt = v.t - prev.t;
   if (i > 0) {
@@ -295,11 +312,11 @@ struct LutSunNode {
 LutSunNode lut_sun_node(LutViewNode v, float r, float mu_s, float nu, int source) {
   LutSunNode o;
   float mu_s_t = clamp_cosine((r * mu_s + v.t * nu) / v.r_t);
-  o.sun = transmittance_to_sun(v.r_t, mu_s_t);
+  o.sun = transmittance_to_sun_at(v.sun_r, mu_s_t);
   o.ms = vec3(1.0f);
   o.msm = vec3(1.0f);
   if (source != kLutSourceTransfer) {
-    LutMultiple m = multiple_scattering_toward(v.r_t, mu_s_t, v.mu_v, nu);
+    LutMultiple m = multiple_scattering_toward_at(v.ms_v, mu_s_t, v.mu_v, nu);
     o.ms = m.rayleigh;
     o.msm = m.mie;
   }
