@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <glm/common.hpp>
 #include <glm/exponential.hpp>
@@ -39,9 +42,16 @@ struct Tap {
   int i0, i1;
   float f;
 };
+// floor(x) for the taps: without SSE4.1 (the x86-64 baseline) std::floor is a dozen
+// instructions; truncation corrected for negative x is the same value for |x| < 2^31 (a
+// tap's x is at most a table's width), and a NaN still gives a NaN weight.
+[[gnu::always_inline]] inline float tap_floor(float x) {
+  float t = float(static_cast<int>(x));
+  return t > x ? t - 1.0f : t;
+}
 [[gnu::always_inline]] inline Tap linear_tap(float u, int n) {
   float x = u * float(n) - 0.5f;
-  float fl = std::floor(x);
+  float fl = x == x ? tap_floor(x) : x;
   Tap t;
   t.f = x - fl;
   int i = int(fl);
@@ -63,14 +73,30 @@ inline vec4 texture(const sampler1D& s, float u) {
 // Four channels (every table the shaders sample) read straight from the rows: the generic
 // channel loop, inlined at every call, was a fifth of the CPU sky view's time (perf).
 [[gnu::always_inline]] inline vec4 load4(const float* p) { return vec4(p[0], p[1], p[2], p[3]); }
+// The bilinear blend of four RGBA texels, mix() of glm (a (1 - f) + b f) per channel; with
+// SSE2 the four channels at once, the same operations per lane and so the same bits.
+[[gnu::always_inline]] inline vec4 blend4(const float* p00, const float* p10, const float* p01, const float* p11,
+                                          float fx, float fy) {
+#if defined(__SSE2__)
+  const __m128 gx = _mm_set1_ps(1.0f - fx), wx = _mm_set1_ps(fx);
+  const __m128 gy = _mm_set1_ps(1.0f - fy), wy = _mm_set1_ps(fy);
+  const __m128 a = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(p00), gx), _mm_mul_ps(_mm_loadu_ps(p10), wx));
+  const __m128 b = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(p01), gx), _mm_mul_ps(_mm_loadu_ps(p11), wx));
+  alignas(16) float out[4];
+  _mm_store_ps(out, _mm_add_ps(_mm_mul_ps(a, gy), _mm_mul_ps(b, wy)));
+  return vec4(out[0], out[1], out[2], out[3]);
+#else
+  vec4 a = mix(load4(p00), load4(p10), fx);
+  vec4 b = mix(load4(p01), load4(p11), fx);
+  return mix(a, b, fy);
+#endif
+}
 [[gnu::always_inline]] inline vec4 texture(const sampler2D& s, vec2 uv) {
   Tap x = linear_tap(uv.x, s.width), y = linear_tap(uv.y, s.height);
   if (s.channels == 4) [[likely]] {
     const float* r0 = s.data + static_cast<std::size_t>(y.i0) * s.width * 4;
     const float* r1 = s.data + static_cast<std::size_t>(y.i1) * s.width * 4;
-    vec4 a = mix(load4(r0 + 4 * x.i0), load4(r0 + 4 * x.i1), x.f);
-    vec4 b = mix(load4(r1 + 4 * x.i0), load4(r1 + 4 * x.i1), x.f);
-    return mix(a, b, y.f);
+    return blend4(r0 + 4 * x.i0, r0 + 4 * x.i1, r1 + 4 * x.i0, r1 + 4 * x.i1, x.f, y.f);
   }
   auto at = [&](int i, int j) {
     return fetch(s.data, static_cast<std::size_t>(j) * s.width + i, s.channels);
