@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
 #include <emmintrin.h>
 #endif
 
@@ -75,15 +75,21 @@ inline vec4 texture(const sampler1D& s, float u) {
 [[gnu::always_inline]] inline vec4 load4(const float* p) { return vec4(p[0], p[1], p[2], p[3]); }
 // The bilinear blend of four RGBA texels, mix() of glm (a (1 - f) + b f) per channel; with
 // SSE2 the four channels at once, the same operations per lane and so the same bits.
-[[gnu::always_inline]] inline vec4 blend4(const float* p00, const float* p10, const float* p01, const float* p11,
-                                          float fx, float fy) {
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
+[[gnu::always_inline]] inline __m128 blend4_ps(const float* p00, const float* p10, const float* p01, const float* p11,
+                                               float fx, float fy) {
   const __m128 gx = _mm_set1_ps(1.0f - fx), wx = _mm_set1_ps(fx);
   const __m128 gy = _mm_set1_ps(1.0f - fy), wy = _mm_set1_ps(fy);
   const __m128 a = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(p00), gx), _mm_mul_ps(_mm_loadu_ps(p10), wx));
   const __m128 b = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(p01), gx), _mm_mul_ps(_mm_loadu_ps(p11), wx));
+  return _mm_add_ps(_mm_mul_ps(a, gy), _mm_mul_ps(b, wy));
+}
+#endif
+[[gnu::always_inline]] inline vec4 blend4(const float* p00, const float* p10, const float* p01, const float* p11,
+                                          float fx, float fy) {
+#if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
   alignas(16) float out[4];
-  _mm_store_ps(out, _mm_add_ps(_mm_mul_ps(a, gy), _mm_mul_ps(b, wy)));
+  _mm_store_ps(out, blend4_ps(p00, p10, p01, p11, fx, fy));
   return vec4(out[0], out[1], out[2], out[3]);
 #else
   vec4 a = mix(load4(p00), load4(p10), fx);

@@ -58,6 +58,7 @@ struct LutShader : AtmosphereUniforms, LutUniforms {
 #define ORRERY_CPU 1
 #include "../../shaders/atmosphere/evaluate.glsl"
 #include "../../shaders/atmosphere/lut.glsl"
+#include "lut_sky_view_lanes.h"
 #undef ORRERY_CPU
 };
 

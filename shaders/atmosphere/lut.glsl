@@ -682,9 +682,10 @@ LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
 // azimuth, and are the same for every texel whose pieces are the same, i.e. whose ray has no
 // edge of the planet's shadow inside it (lut_march_pieces splits there). The row's nodes are
 // computed once; each such texel adds only its sun's part (lut_sun_node, lut_add_interval),
-// in lut_integrate's own order, so its values are the same to the bit
-// (Lut.SkyViewRowsAreTheTexelsMarches); the other texels march as sky_view_texel. (perf:
-// the shared part was about half of each node's time.)
+// in lut_integrate's own order, four texels at once (sky_view_row_lit in
+// atmosphere/src/lut_sky_view_lanes.h, the same operations lane by lane), so its values are
+// the same to the bit (Lut.SkyViewRowsAreTheTexelsMarches); the other texels march as
+// sky_view_texel. Change lut_sun_node or lut_add_interval, and change the lanes too.
 // The piece boundaries lut_march_pieces lays on [t0, end], at most max_pieces + 1 of them,
 // and whether each piece descends. Returns the number of pieces.
 int lut_piece_bounds(float mu, float t0, float end, float turn, float leave, vec2 shadow, int max_pieces,
@@ -742,6 +743,11 @@ void sky_view_row(float r, float h, float mu_s, int j, LutScattering* out) {
     }
     tau_end = prev.tau;
   }
+  // The texels with the row's pieces, their cosines with the sun and their sun cosines at
+  // the march's start: their sun parts are summed four at once (sky_view_row_lit, lut.cpp).
+  std::vector<int> lit(static_cast<std::size_t>(n_az));
+  std::vector<float> lit_nu(static_cast<std::size_t>(n_az)), lit_mu_s0(static_cast<std::size_t>(n_az));
+  int lit_count = 0;
   for (int i = 0; i < n_az; ++i) {
     float nu = sky_view_texel_nu(mu, mu_s, i);
     // The texel's own sun cosine at the march's start (from space: where its ray enters).
@@ -766,20 +772,15 @@ void sky_view_row(float r, float h, float mu_s, int j, LutScattering* out) {
       out[i] = sky_view_texel(r, h, mu_s, i, j);
       continue;
     }
-    LutScattering acc = lut_zero();
-    for (int p = 0; p < row_pieces; ++p) {
-      if (!piece_used[p]) continue;
-      const LutViewNode* piece = &nodes[static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1)];
-      LutSunNode sun_prev = lut_sun_node(piece[0], r0, mu_s0, nu, kLutSourceSun);
-      for (int k = 1; k <= n; ++k) {
-        LutSunNode sn = lut_sun_node(piece[k], r0, mu_s0, nu, kLutSourceSun);
-        acc = lut_add_interval(acc, piece[k], sun_prev, sn);
-        sun_prev = sn;
-      }
-    }
-    acc.optical_depth = tau_end;
-    out[i] = acc;
+    lit[static_cast<std::size_t>(lit_count)] = i;
+    lit_nu[static_cast<std::size_t>(lit_count)] = nu;
+    lit_mu_s0[static_cast<std::size_t>(lit_count)] = mu_s0;
+    ++lit_count;
   }
+  // Each one: lut_sun_node at every node of the used pieces and lut_add_interval between
+  // them, in lut_integrate's order, onto lut_zero().
+  sky_view_row_lit(nodes.data(), row_pieces, piece_used, n, r0, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
+                   tau_end, out);
 }
 #endif
 
