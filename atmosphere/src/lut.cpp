@@ -54,6 +54,9 @@ struct LutShader : AtmosphereUniforms, LutUniforms {
   sampler2D atmosphere_multiple_scattering;
   sampler1D atmosphere_ground_sky_irradiance;  // the table's build only
   sampler2D sky_view_rayleigh, sky_view_mie, sky_view_multiple;
+  // The multiple-scattering table's azimuths as fans of marches (lut_march_fan), or each
+  // marched alone (build_multiple_scattering_by_march: the test that they agree).
+  bool lut_fan_marches = true;
 
 #define ORRERY_CPU 1
 #include "../../shaders/atmosphere/evaluate.glsl"
@@ -167,11 +170,13 @@ glm::dvec3 d3(const glm::vec3& v) { return glm::dvec3(v); }
 
 }  // namespace
 
-MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p, const TransmittanceTable& t,
-                                                  const LutSpec& spec) {
+namespace {
+MultipleScatteringTable build_multiple_scattering_with(const AtmosphereParameters& p, const TransmittanceTable& t,
+                                                       const LutSpec& spec, bool fans) {
   if (auto problem = lut_spec_error(spec)) throw Error("multiple-scattering table: " + *problem);
   glsl::LutShader shader;
   setup(shader, p, t, nullptr, spec.multiple_scattering_steps, spec.multiple_scattering_shape);
+  shader.lut_fan_marches = fans;
   MultipleScatteringTable table;
   table.size_s = spec.multiple_scattering_s;
   table.size_h = spec.multiple_scattering_h;
@@ -210,6 +215,16 @@ MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
     }
   });
   return table;
+}
+}  // namespace
+
+MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p, const TransmittanceTable& t,
+                                                  const LutSpec& spec) {
+  return build_multiple_scattering_with(p, t, spec, true);
+}
+MultipleScatteringTable build_multiple_scattering_by_march(const AtmosphereParameters& p,
+                                                           const TransmittanceTable& t, const LutSpec& spec) {
+  return build_multiple_scattering_with(p, t, spec, false);
 }
 
 struct LutEvaluator::Impl {

@@ -169,13 +169,17 @@ void lane_multiple_scattering(float ms_v, __m128 mu_s, float mu_v, __m128 nu, __
   }
 }
 
-// lut_sun_node for four texels (source: the sun) at node v; rms = r * mu_s per lane.
-LaneSun lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu) {
+// lut_sun_node for four texels at node v; rms = r * mu_s per lane.
+LaneSun lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu, int source) {
   LaneSun o;
   const __m128 mu_s_t =
       lane_clamp(_mm_div_ps(_mm_add_ps(rms, _mm_mul_ps(_mm_set1_ps(v.t), nu)), _mm_set1_ps(v.r_t)), -1.0f, 1.0f);
   lane_transmittance_to_sun(v.sun_r, mu_s_t, o.sun);
-  lane_multiple_scattering(v.ms_v, mu_s_t, v.mu_v, nu, o.ms, o.msm);
+  if (source == kLutSourceTransfer) {
+    for (int c = 0; c < 3; ++c) o.ms[c] = o.msm[c] = _mm_set1_ps(1.0f);
+  } else {
+    lane_multiple_scattering(v.ms_v, mu_s_t, v.mu_v, nu, o.ms, o.msm);
+  }
   return o;
 }
 #endif
@@ -185,7 +189,8 @@ LaneSun lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu) {
 // lut_integrate does, into out[index[i]]. nus[i], mu_s0[i]: the texel's cosine with the sun
 // and its sun cosine at the march's start r0.
 void sky_view_row_lit(const LutViewNode* nodes, int pieces, const bool* piece_used, int n, float r0, int count,
-                      const int* index, const float* nus, const float* mu_s0, vec3 tau_end, LutScattering* out) {
+                      const int* index, const float* nus, const float* mu_s0, vec3 tau_end, int source,
+                      LutScattering* out) {
 #if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
   for (int g = 0; g < count; g += 4) {
     alignas(16) float nu4[4], rms4[4];
@@ -200,10 +205,10 @@ void sky_view_row_lit(const LutViewNode* nodes, int pieces, const bool* piece_us
     for (int p = 0; p < pieces; ++p) {
       if (!piece_used[p]) continue;
       const LutViewNode* piece = nodes + static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1);
-      LaneSun prev = lane_sun_node(piece[0], rms, nu);
+      LaneSun prev = lane_sun_node(piece[0], rms, nu, source);
       for (int k = 1; k <= n; ++k) {
         const LutViewNode& v = piece[k];
-        LaneSun sn = lane_sun_node(v, rms, nu);
+        LaneSun sn = lane_sun_node(v, rms, nu, source);
         // lut_add_interval: mix(a, b, t) = a (1 - t) + b t per channel.
         for (int c = 0; c < 3; ++c) {
           const __m128 rc = _mm_set1_ps(v.ray_c[c]), rc1 = _mm_set1_ps(1.0f - v.ray_c[c]);
@@ -232,9 +237,9 @@ void sky_view_row_lit(const LutViewNode* nodes, int pieces, const bool* piece_us
     for (int p = 0; p < pieces; ++p) {
       if (!piece_used[p]) continue;
       const LutViewNode* piece = nodes + static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1);
-      LutSunNode sun_prev = lut_sun_node(piece[0], r0, mu_s0[i], nus[i], kLutSourceSun);
+      LutSunNode sun_prev = lut_sun_node(piece[0], r0, mu_s0[i], nus[i], source);
       for (int k = 1; k <= n; ++k) {
-        LutSunNode sn = lut_sun_node(piece[k], r0, mu_s0[i], nus[i], kLutSourceSun);
+        LutSunNode sn = lut_sun_node(piece[k], r0, mu_s0[i], nus[i], source);
         acc = lut_add_interval(acc, piece[k], sun_prev, sn);
         sun_prev = sn;
       }

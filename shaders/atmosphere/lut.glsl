@@ -459,6 +459,93 @@ vec3 lut_mie_phase(float nu) {
               lut_mie_phase1(atmosphere_mie_g.z, nu));
 }
 
+#ifdef ORRERY_CPU
+// ---- CPU only: marches that share a ray ----
+// The marches lut_march_between_steps(lut_zero(), r, h, mu, mu_s0[i], nus[i], 0, 3e38, source,
+// steps) of count directions that share the ray (r, h, mu) and differ only in the sun: its
+// cosine mu_s0[i] at r and nus[i] with the ray. A sky-view row's azimuths are such a fan, as
+// are the azimuths of each zenith of the multiple-scattering texel and of the ground's sky
+// irradiance. Along the ray, the view nodes (lut_view_node: the nodes, their air, the view
+// transmittance, the intervals' weights) do not depend on the sun. They are the same for
+// every direction whose pieces are the same, i.e. whose ray has no edge of the planet's
+// shadow inside it (lut_march_pieces splits there). So they are computed once. Each such
+// direction adds only its sun's part (lut_sun_node, lut_add_interval), in lut_integrate's
+// own order, four at once (sky_view_row_lit in atmosphere/src/lut_sky_view_lanes.h: the same
+// operations lane by lane), so its values are the same to the bit
+// (Lut.SkyViewRowsAreTheTexelsMarches, Lut.MultipleScatteringFansAreTheMarches). The other
+// directions march alone. Change lut_sun_node or lut_add_interval, and change the lanes too.
+// The piece boundaries lut_march_pieces lays on [t0, end], at most max_pieces + 1 of them,
+// and whether each piece descends. Returns the number of pieces.
+int lut_piece_bounds(float mu, float t0, float end, float turn, float leave, vec2 shadow, int max_pieces,
+                     float* bounds, bool* descending) {
+  float eps = 1e-4f * end;
+  float t = t0;
+  int count = 0;
+  bounds[0] = t0;
+  for (int k = 0; k < max_pieces; ++k) {
+    if (t >= end) break;
+    float next = lut_piece_end(t, end, turn, leave, shadow, eps, k, max_pieces);
+    descending[count] = mu < 0.0f && next <= turn + eps;
+    bounds[++count] = next;
+    t = next;
+  }
+  return count;
+}
+void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* nus, int count, int source, int steps,
+                   LutScattering* out) {
+  // lut_march_between_steps' bounds for the whole ray.
+  bool g = lut_hits_ground(r, h, mu);
+  float end = min(g ? lut_distance_to_ground(r, h, mu) : distance_to_top(r, mu), 3.0e38f);
+  float lowest = mu < 0.0f ? min(-r * mu, end) : 0.0f;
+  float row_bounds[5] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  bool row_desc[4] = {false, false, false, false};
+  int row_pieces = end <= 0.0f ? 0 : lut_piece_bounds(mu, 0.0f, end, lowest, -1.0f, vec2(-1.0f), 4, row_bounds, row_desc);
+  // The shared view nodes, piece by piece (lut_integrate's, without the sun), and the
+  // optical depth at the end. Pieces of no length are skipped, as lut_integrate does.
+  int n = max(steps, 2);
+  std::vector<LutViewNode> nodes(static_cast<std::size_t>(row_pieces) * static_cast<std::size_t>(n + 1));
+  vec3 tau_end = vec3(0.0f);
+  bool piece_used[4] = {false, false, false, false};
+  for (int p = 0; p < row_pieces; ++p) {
+    if (row_bounds[p + 1] - row_bounds[p] <= 0.0f) continue;
+    piece_used[p] = true;
+    LutViewNode prev = lut_view_start(row_bounds[p], tau_end);
+    for (int i = 0; i <= n; ++i) {
+      prev = lut_view_node(prev, r, h, mu, row_bounds[p], row_bounds[p + 1], row_desc[p], i, n);
+      nodes[static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1) + static_cast<std::size_t>(i)] = prev;
+    }
+    tau_end = prev.tau;
+  }
+  // The directions with the shared pieces, their cosines with the sun and their sun cosines
+  // at r: their sun parts are summed four at once (sky_view_row_lit, lut.cpp).
+  std::vector<int> lit(static_cast<std::size_t>(count));
+  std::vector<float> lit_nu(static_cast<std::size_t>(count)), lit_mu_s0(static_cast<std::size_t>(count));
+  int lit_count = 0;
+  for (int i = 0; i < count; ++i) {
+    // Its pieces: the shared ones unless a shadow edge splits them.
+    float bounds[5] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    bool desc[4] = {false, false, false, false};
+    int pieces = end <= 0.0f ? 0
+                             : lut_piece_bounds(mu, 0.0f, end, lowest, -1.0f, lut_shadow_crossings(r, mu, mu_s0[i], nus[i]),
+                                                4, bounds, desc);
+    bool same = pieces == row_pieces;
+    for (int p = 0; same && p <= pieces; ++p) same = bounds[p] == row_bounds[p];
+    if (!same) {
+      out[i] = lut_march_between_steps(lut_zero(), r, h, mu, mu_s0[i], nus[i], 0.0f, 3.0e38f, source, steps);
+      continue;
+    }
+    lit[static_cast<std::size_t>(lit_count)] = i;
+    lit_nu[static_cast<std::size_t>(lit_count)] = nus[i];
+    lit_mu_s0[static_cast<std::size_t>(lit_count)] = mu_s0[i];
+    ++lit_count;
+  }
+  // Each one: lut_sun_node at every node of the used pieces and lut_add_interval between
+  // them, in lut_integrate's order, onto lut_zero().
+  sky_view_row_lit(nodes.data(), row_pieces, piece_used, n, r, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
+                   tau_end, source, out);
+}
+#endif
+
 // ---- Multiple-scattering texel (Hillaire 2020, section 5.5, with the second order's shape) ----
 // Built on the CPU only (atmosphere/src/lut.cpp) and uploaded; the GPU reads it through
 // multiple_scattering_toward. At (r, mu_s), over 96 directions (16 zenith strata crowded
@@ -493,10 +580,17 @@ vec3 ground_sky_irradiance_texel(float mu_s) {
   for (int i = 0; i < 16; ++i) {
     float mu = (float(i) + 0.5f) / 16.0f;
     float sin_v = safe_sqrt((1.0f - mu) * (1.0f + mu));
+    float nus[8], mu_s0[8];
+    LutScattering fan[8];  // lut_march(r, 0, mu, mu_s, nu, -1, kLutSourceSun) each
     for (int j = 0; j < 8; ++j) {
-      float phi = 2.0f * pi * (float(j) + 0.5f) / 8.0f;
-      float nu = mu * mu_s + sin_v * sin_s * cos(phi);
-      LutScattering s = lut_march(r, 0.0f, mu, mu_s, nu, -1.0f, kLutSourceSun);
+      nus[j] = mu * mu_s + sin_v * sin_s * cos(2.0f * pi * (float(j) + 0.5f) / 8.0f);
+      mu_s0[j] = mu_s;
+    }
+    if (lut_fan_marches) lut_march_fan(r, 0.0f, mu, mu_s0, nus, 8, kLutSourceSun, lut_steps, fan);
+    else for (int j = 0; j < 8; ++j) fan[j] = lut_march(r, 0.0f, mu, mu_s0[j], nus[j], -1.0f, kLutSourceSun);
+    for (int j = 0; j < 8; ++j) {
+      float nu = nus[j];
+      LutScattering s = fan[j];
       vec3 l = s.rayleigh * lut_rayleigh_phase(nu) + s.mie * lut_mie_phase(nu);
       e += l * (mu * (1.0f / 16.0f) * (2.0f * pi / 8.0f));
     }
@@ -526,10 +620,20 @@ LutMultipleTexel multiple_scattering_texel(float r, float h, float mu_s) {
     float mu = x * abs(x);
     float solid_angle = 2.0f * abs(x) * (2.0f / 16.0f) * (2.0f * pi / 6.0f);
     float sin_v = safe_sqrt((1.0f - mu) * (1.0f + mu));
+    // The six azimuths share the ray (r, h, mu): one fan of marches (lut_march_fan, the same
+    // values as lut_march(r, h, mu, mu_s, nu, -1, kLutSourceTransfer) each).
+    float nus[6], mu_s0[6];
+    LutScattering fan[6];
+    for (int j = 0; j < 6; ++j) {
+      nus[j] = mu * mu_s + sin_v * sin_s * cos(2.0f * pi * (float(j) + 0.5f) / 6.0f);
+      mu_s0[j] = mu_s;
+    }
+    if (lut_fan_marches) lut_march_fan(r, h, mu, mu_s0, nus, 6, kLutSourceTransfer, lut_steps, fan);
+    else for (int j = 0; j < 6; ++j) fan[j] = lut_march(r, h, mu, mu_s0[j], nus[j], -1.0f, kLutSourceTransfer);
     for (int j = 0; j < 6; ++j) {
       float phi = 2.0f * pi * (float(j) + 0.5f) / 6.0f;
-      float nu = mu * mu_s + sin_v * sin_s * cos(phi);
-      LutScattering s = lut_march(r, h, mu, mu_s, nu, -1.0f, kLutSourceTransfer);
+      float nu = nus[j];
+      LutScattering s = fan[j];
       vec3 l_first = s.rayleigh * lut_rayleigh_phase(nu) + s.mie * lut_mie_phase(nu);
       vec3 transfer = s.multiple;  // L_f: unit source, no phase
       if (lut_hits_ground(r, h, mu)) {
@@ -677,34 +781,9 @@ LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
 }
 #ifdef ORRERY_CPU
 // ---- CPU only: a sky-view row at once ----
-// Along one row of the sky view (one view zenith) the march's view nodes (lut_view_node: the
-// nodes, their air, the view transmittance, the intervals' weights) do not depend on the
-// azimuth, and are the same for every texel whose pieces are the same, i.e. whose ray has no
-// edge of the planet's shadow inside it (lut_march_pieces splits there). The row's nodes are
-// computed once; each such texel adds only its sun's part (lut_sun_node, lut_add_interval),
-// in lut_integrate's own order, four texels at once (sky_view_row_lit in
-// atmosphere/src/lut_sky_view_lanes.h, the same operations lane by lane), so its values are
-// the same to the bit (Lut.SkyViewRowsAreTheTexelsMarches); the other texels march as
-// sky_view_texel. Change lut_sun_node or lut_add_interval, and change the lanes too.
-// The piece boundaries lut_march_pieces lays on [t0, end], at most max_pieces + 1 of them,
-// and whether each piece descends. Returns the number of pieces.
-int lut_piece_bounds(float mu, float t0, float end, float turn, float leave, vec2 shadow, int max_pieces,
-                     float* bounds, bool* descending) {
-  float eps = 1e-4f * end;
-  float t = t0;
-  int count = 0;
-  bounds[0] = t0;
-  for (int k = 0; k < max_pieces; ++k) {
-    if (t >= end) break;
-    float next = lut_piece_end(t, end, turn, leave, shadow, eps, k, max_pieces);
-    descending[count] = mu < 0.0f && next <= turn + eps;
-    bounds[++count] = next;
-    t = next;
-  }
-  return count;
-}
 // Row j of the sky view for a viewer at r (altitude h, sun cosine mu_s) into out[0 ..
-// sky_view_size.x): the same values as sky_view_texel(r, h, mu_s, i, j).
+// sky_view_size.x): the same values as sky_view_texel(r, h, mu_s, i, j). Its texels' rays
+// share their geometry and differ in the sun: one fan of marches (lut_march_fan).
 void sky_view_row(float r, float h, float mu_s, int j, LutScattering* out) {
   const int n_az = sky_view_size.x;
   bool space = sky_view_from_space(h);
@@ -712,75 +791,24 @@ void sky_view_row(float r, float h, float mu_s, int j, LutScattering* out) {
   // The march's ray: from the viewer, or from where it enters the atmosphere (its r, mu
   // and altitude do not depend on the azimuth; its sun cosine does).
   float r0 = r, h0 = h, mu0 = mu;
-  bool misses = false;
   if (space) {
     AtmosphereRay e = viewer_at_boundary(r, mu, mu_s, mu_s, -1.0f);
-    misses = e.misses;
+    if (e.misses) {
+      for (int i = 0; i < n_az; ++i) out[i] = lut_zero();
+      return;
+    }
     r0 = e.r;
     mu0 = e.mu;
     h0 = atmosphere_top_radius_m - atmosphere_bottom_radius_m;
   }
-  // lut_march_between_steps' bounds for the whole ray.
-  bool g = lut_hits_ground(r0, h0, mu0);
-  float end = min(g ? lut_distance_to_ground(r0, h0, mu0) : distance_to_top(r0, mu0), 3.0e38f);
-  float lowest = mu0 < 0.0f ? min(-r0 * mu0, end) : 0.0f;
-  float row_bounds[5] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-  bool row_desc[4] = {false, false, false, false};
-  int row_pieces = end <= 0.0f ? 0 : lut_piece_bounds(mu0, 0.0f, end, lowest, -1.0f, vec2(-1.0f), 4, row_bounds, row_desc);
-  // The row's view nodes, piece by piece (lut_integrate's, without the sun), and the
-  // optical depth at the end. Pieces of no length are skipped, as lut_integrate does.
-  int n = max(lut_steps, 2);
-  std::vector<LutViewNode> nodes(static_cast<std::size_t>(row_pieces) * static_cast<std::size_t>(n + 1));
-  vec3 tau_end = vec3(0.0f);
-  bool piece_used[4] = {false, false, false, false};
-  for (int p = 0; p < row_pieces; ++p) {
-    if (row_bounds[p + 1] - row_bounds[p] <= 0.0f) continue;
-    piece_used[p] = true;
-    LutViewNode prev = lut_view_start(row_bounds[p], tau_end);
-    for (int i = 0; i <= n; ++i) {
-      prev = lut_view_node(prev, r0, h0, mu0, row_bounds[p], row_bounds[p + 1], row_desc[p], i, n);
-      nodes[static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1) + static_cast<std::size_t>(i)] = prev;
-    }
-    tau_end = prev.tau;
-  }
-  // The texels with the row's pieces, their cosines with the sun and their sun cosines at
-  // the march's start: their sun parts are summed four at once (sky_view_row_lit, lut.cpp).
-  std::vector<int> lit(static_cast<std::size_t>(n_az));
-  std::vector<float> lit_nu(static_cast<std::size_t>(n_az)), lit_mu_s0(static_cast<std::size_t>(n_az));
-  int lit_count = 0;
+  std::vector<float> nus(static_cast<std::size_t>(n_az)), mu_s0(static_cast<std::size_t>(n_az));
   for (int i = 0; i < n_az; ++i) {
     float nu = sky_view_texel_nu(mu, mu_s, i);
+    nus[static_cast<std::size_t>(i)] = nu;
     // The texel's own sun cosine at the march's start (from space: where its ray enters).
-    float mu_s0 = mu_s;
-    if (space) {
-      AtmosphereRay e = viewer_at_boundary(r, mu, mu_s, nu, -1.0f);
-      if (e.misses) {
-        out[i] = lut_zero();
-        continue;
-      }
-      mu_s0 = e.mu_s;
-    }
-    // Its pieces: the row's unless a shadow edge splits them.
-    float bounds[5] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-    bool desc[4] = {false, false, false, false};
-    int pieces = end <= 0.0f ? 0
-                             : lut_piece_bounds(mu0, 0.0f, end, lowest, -1.0f, lut_shadow_crossings(r0, mu0, mu_s0, nu),
-                                                4, bounds, desc);
-    bool same = !misses && pieces == row_pieces;
-    for (int p = 0; same && p <= pieces; ++p) same = bounds[p] == row_bounds[p];
-    if (!same) {
-      out[i] = sky_view_texel(r, h, mu_s, i, j);
-      continue;
-    }
-    lit[static_cast<std::size_t>(lit_count)] = i;
-    lit_nu[static_cast<std::size_t>(lit_count)] = nu;
-    lit_mu_s0[static_cast<std::size_t>(lit_count)] = mu_s0;
-    ++lit_count;
+    mu_s0[static_cast<std::size_t>(i)] = space ? viewer_at_boundary(r, mu, mu_s, nu, -1.0f).mu_s : mu_s;
   }
-  // Each one: lut_sun_node at every node of the used pieces and lut_add_interval between
-  // them, in lut_integrate's order, onto lut_zero().
-  sky_view_row_lit(nodes.data(), row_pieces, piece_used, n, r0, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
-                   tau_end, out);
+  lut_march_fan(r0, h0, mu0, mu_s0.data(), nus.data(), n_az, kLutSourceSun, lut_steps, out);
 }
 #endif
 

@@ -76,6 +76,26 @@ TEST(Lut, SkyViewRowsAreTheTexelsMarches) {
   }
 }
 
+// The multiple-scattering table marches each zenith's azimuths as one fan (lut_march_fan:
+// the shared view nodes once, each direction's sun on top, four at once); it must give the
+// bytes of every direction marched alone, for Earth (ozone, a bright ground) and Mars (dust),
+// with the twilight texels whose rays hold the planet's shadow edge among them.
+TEST(Lut, MultipleScatteringFansAreTheMarches) {
+  for (const char* planet : {"earth", "mars"}) {
+    AtmosphereParameters p = preset(planet);
+    LutSpec spec;
+    spec.multiple_scattering_s = 16;
+    spec.multiple_scattering_h = 8;
+    TableSpec ts;
+    TransmittanceTable t = build_transmittance(p, ts);
+    MultipleScatteringTable a = build_multiple_scattering(p, t, spec);
+    MultipleScatteringTable b = build_multiple_scattering_by_march(p, t, spec);
+    SCOPED_TRACE(planet);
+    EXPECT_TRUE(same_bytes(a.psi, b.psi));
+    EXPECT_TRUE(same_bytes(a.rgba, b.rgba));
+  }
+}
+
 TEST(Lut, MultipleScatteringIsNeverNegativeAndOnlyAddsLight) {
   const LutEvaluator& lut = earth_lut();
   const auto& ms = lut.multiple_scattering().psi;

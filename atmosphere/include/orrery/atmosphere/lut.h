@@ -87,6 +87,12 @@ std::uint64_t multiple_scattering_key(const AtmosphereParameters& p, const Trans
                                       const LutSpec& spec);
 MultipleScatteringTable build_multiple_scattering(const AtmosphereParameters& p,
                                                   const TransmittanceTable& transmittance, const LutSpec& spec);
+// The same table with every direction of its texels (and of the ground's sky light)
+// marched alone; build_multiple_scattering marches each zenith's azimuths as one fan
+// (lut_march_fan in lut.glsl) and must give the same bytes.
+MultipleScatteringTable build_multiple_scattering_by_march(const AtmosphereParameters& p,
+                                                           const TransmittanceTable& transmittance,
+                                                           const LutSpec& spec);
 
 // One frame's sky-view table for a viewer at radius r (inside the atmosphere) and sun
 // zenith cosine mu_s: x = azimuth from the sun, y = view zenith (horizon on the texel
