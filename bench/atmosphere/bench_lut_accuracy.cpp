@@ -177,9 +177,20 @@ int main(int argc, char** argv) {
     double build = ms_since(b0);
     spec.threads = 1;
     LutEvaluator one(p, spec);
-    auto f0 = clock_type::now();
-    (void)one.sky_view(p.bottom_radius_m + 1000.0, 0.5, true);
-    double frame = ms_since(f0);
+    // The median of five tables, each for another sun (the evaluator keeps tables by viewer
+    // and sun: the same one twice would be a look-up), so that one cold or interrupted call
+    // does not make the column.
+    auto median_sky_view_ms = [&](bool multiple) {
+      std::vector<double> t;
+      for (int i = 0; i < 5; ++i) {
+        auto f0 = clock_type::now();
+        (void)one.sky_view(p.bottom_radius_m + 1000.0, 0.5 + 0.01 * i, multiple);
+        t.push_back(ms_since(f0));
+      }
+      std::sort(t.begin(), t.end());
+      return t[t.size() / 2];
+    };
+    double frame = median_sky_view_ms(true);
     std::string size = std::to_string(lc.azimuth) + "x" + std::to_string(lc.zenith) + ", " + std::to_string(lc.steps) + " steps";
     report("lut single", size, build, frame, [&](const ViewRow& r) {
       auto res = lut.evaluate_ray(r.r_m, r.mu, r.mu_s, r.nu, r.d_m, false);
@@ -187,9 +198,7 @@ int main(int argc, char** argv) {
     });
     // With multiple scattering: its single-scattered part is the same march (the
     // multiple-scattering table adds its own columns); the costs are what changes.
-    auto f1 = clock_type::now();
-    (void)one.sky_view(p.bottom_radius_m + 1000.0, 0.5, false);
-    double frame_single = ms_since(f1);
+    double frame_single = median_sky_view_ms(false);
     std::fprintf(stderr, "  sky view %s: %.2f ms with multiple scattering, %.2f ms without (one thread); "
                  "multiple-scattering table %.1f ms (all threads)\n", size.c_str(), frame, frame_single,
                  lut.multiple_scattering_build_ms());
