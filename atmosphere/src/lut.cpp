@@ -61,7 +61,7 @@ struct LutShader : AtmosphereUniforms, LutUniforms {
 #define ORRERY_CPU 1
 #include "../../shaders/atmosphere/evaluate.glsl"
 #include "../../shaders/atmosphere/lut.glsl"
-#include "lut_sky_view_lanes.h"
+#include "lut_fan_lanes.h"
 #undef ORRERY_CPU
 };
 
@@ -197,7 +197,7 @@ MultipleScatteringTable build_multiple_scattering_with(const AtmosphereParameter
   shader.atmosphere_ground_transfer = shader.ground_transfer_mean();
   const int w = 2 * table.size_s;
   parallel_for(static_cast<std::size_t>(table.size_h), spec.threads, [&](std::size_t j) {
-    // Texel centres of multiple_scattering_uv: u over multiple_scattering_u(mu_s), v = height (linear).
+    // Texel centres of multiple_scattering_uv_at: u over multiple_scattering_u(mu_s), v = height (linear).
     double u_h = table.size_h > 1 ? double(j) / double(table.size_h - 1) : 0.0;
     double h = u_h * (rt - rb);
     for (int i = 0; i < table.size_s; ++i) {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -34,14 +35,26 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  AtmosphereParameters p = preset(params);
+  AtmosphereParameters p;
+  try {
+    p = preset(params);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_lut_frame: --params: %s\n", e.what());
+    return 2;
+  }
   LutSpec spec;
   spec.threads = threads;
   auto ms = [](clock_type::time_point t0) {
     return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
   };
   std::vector<double> columns, transmittance, multiple, sky, sky_single, mie_change, rayleigh_change;
-  if (only == "sky-view") {
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  // One sky view a run for another sun (the evaluator keeps tables by viewer and sun), with
+  // multiple scattering and without.
+  auto time_sky_views = [&]() {
     LutEvaluator lut(p, spec);
     for (int i = 0; i < repeat; ++i) {
       auto t0 = clock_type::now();
@@ -51,12 +64,13 @@ int main(int argc, char** argv) {
       s = lut.sky_view(p.bottom_radius_m + 1000.0, 0.3 + 0.01 * i, false);
       sky_single.push_back(ms(t0));
     }
-    std::sort(sky.begin(), sky.end());
-    std::sort(sky_single.begin(), sky_single.end());
+  };
+  if (only == "sky-view") {
+    time_sky_views();
     std::printf("%s, %u thread(s), median of %d:\n  sky view (%dx%d, %d steps) %.2f ms with multiple scattering, "
                 "%.2f ms without\n",
-                params.c_str(), threads, repeat, spec.sky_view_azimuth, spec.sky_view_zenith, spec.steps,
-                sky[sky.size() / 2], sky_single[sky_single.size() / 2]);
+                params.c_str(), threads, repeat, spec.sky_view_azimuth, spec.sky_view_zenith, spec.steps, median(sky),
+                median(sky_single));
     return 0;
   }
   for (int i = 0; i < repeat; ++i) {
@@ -78,15 +92,7 @@ int main(int argc, char** argv) {
     MultipleScatteringTable m = build_multiple_scattering(q, t, spec);
     multiple.push_back(ms(t0));
   }
-  LutEvaluator lut(p, spec);
-  for (int i = 0; i < repeat; ++i) {
-    auto t0 = clock_type::now();
-    SkyViewTable s = lut.sky_view(p.bottom_radius_m + 1000.0, 0.3 + 0.01 * i, true);
-    sky.push_back(ms(t0));
-    t0 = clock_type::now();
-    s = lut.sky_view(p.bottom_radius_m + 1000.0, 0.3 + 0.01 * i, false);
-    sky_single.push_back(ms(t0));
-  }
+  time_sky_views();
   // Whole parameter changes as the renderer meets them: new tables, then one sky view.
   TableSpec ts;
   ts.threads = threads;
@@ -105,10 +111,6 @@ int main(int argc, char** argv) {
     s = changed2.sky_view(p.bottom_radius_m + 1000.0, 0.3, true);
     rayleigh_change.push_back(ms(t0));
   }
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
   std::printf("%s, %u thread(s), median of %d:\n"
               "  transmittance %.1f ms integrated (a geometry change), %.2f ms from kept columns "
               "(a coefficient change)\n"

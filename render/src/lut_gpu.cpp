@@ -52,7 +52,7 @@ int LutGpu::sync(const atmosphere::TableSet& tables) {
   if (ms_ && key == ms_key_) return 0;
   atmosphere::MultipleScatteringTable t = atmosphere::build_multiple_scattering(tables.params, *tables.transmittance, spec_);
   ms_ = gl::make_texture(GL_TEXTURE_2D);
-  // Its two parts side by side (lut.glsl, multiple_scattering_uv): one texture unit.
+  // Its two parts side by side (lut.glsl, multiple_scattering_uv_at): one texture unit.
   glTextureStorage2D(ms_.id(), 1, GL_RGBA32F, 2 * t.size_s, t.size_h);
   glTextureSubImage2D(ms_.id(), 0, 0, 0, 2 * t.size_s, t.size_h, GL_RGBA, GL_FLOAT, t.rgba.data());
   linear_clamp(ms_.id());

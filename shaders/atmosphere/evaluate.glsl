@@ -197,7 +197,6 @@ float sun_visible_fraction_at(SunAtRadius a, float mu_s) {
   float x = clamp(elevation / alpha, -1.0f, 1.0f);
   return 1.0f - (acos(x) - x * sqrt(1.0f - x * x)) / pi;
 }
-float sun_visible_fraction(float r, float mu_s) { return sun_visible_fraction_at(sun_at_radius(r), mu_s); }
 // Eq. 9's T(Pg -> sun): 0 in the planet's shadow; in the penumbra the visible fraction
 // of the disc times the transmittance of its lowest visible ray.
 vec3 transmittance_to_sun_at(SunAtRadius a, float mu_s) {

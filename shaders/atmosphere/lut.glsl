@@ -153,9 +153,6 @@ vec2 multiple_scattering_uv_at(float ms_v, float mu_s, int part) {
                                        atmosphere_multiple_scattering_size.x)) / 2.0f;
   return vec2(u, ms_v);
 }
-vec2 multiple_scattering_uv(float r, float mu_s, int part) {
-  return multiple_scattering_uv_at(multiple_scattering_v(r), mu_s, part);
-}
 
 // Psi_ms seen along a view ray at a point: the radiance of orders >= 2 per unit sun
 // irradiance and unit scattering coefficient, for the Rayleigh and the Mie scatterers apart.
@@ -470,7 +467,7 @@ vec3 lut_mie_phase(float nu) {
 // every direction whose pieces are the same, i.e. whose ray has no edge of the planet's
 // shadow inside it (lut_march_pieces splits there). So they are computed once. Each such
 // direction adds only its sun's part (lut_sun_node, lut_add_interval), in lut_integrate's
-// own order, four at once (sky_view_row_lit in atmosphere/src/lut_sky_view_lanes.h: the same
+// own order, four at once (lut_fan_sun_parts in atmosphere/src/lut_fan_lanes.h: the same
 // operations lane by lane), so its values are the same to the bit
 // (Lut.SkyViewRowsAreTheTexelsMarches, Lut.MultipleScatteringFansAreTheMarches). The other
 // directions march alone. Change lut_sun_node or lut_add_interval, and change the lanes too.
@@ -517,7 +514,8 @@ void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* 
     tau_end = prev.tau;
   }
   // The directions with the shared pieces, their cosines with the sun and their sun cosines
-  // at r: their sun parts are summed four at once (sky_view_row_lit, lut.cpp).
+  // at r: their sun parts are summed four at once (lut_fan_sun_parts,
+  // atmosphere/src/lut_fan_lanes.h).
   std::vector<int> lit(static_cast<std::size_t>(count));
   std::vector<float> lit_nu(static_cast<std::size_t>(count)), lit_mu_s0(static_cast<std::size_t>(count));
   int lit_count = 0;
@@ -541,8 +539,8 @@ void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* 
   }
   // Each one: lut_sun_node at every node of the used pieces and lut_add_interval between
   // them, in lut_integrate's order, onto lut_zero().
-  sky_view_row_lit(nodes.data(), row_pieces, piece_used, n, r, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
-                   tau_end, source, out);
+  lut_fan_sun_parts(nodes.data(), row_pieces, piece_used, n, r, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
+                    tau_end, source, out);
 }
 #endif
 

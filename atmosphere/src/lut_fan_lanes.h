@@ -1,12 +1,14 @@
-// Included inside glsl::LutShader (lut.cpp), after the shaders: the CPU sky view's sun part
-// four azimuths at once (SSE2). lut.glsl's sky_view_row computes a row's view nodes once; for
-// the texels whose ray has the row's pieces, what is left per node is lut_sun_node (the
-// sun's transmittance and Psi_ms) and lut_add_interval. This file does exactly those
-// operations, lane by lane, in the order lut.glsl does them, so every value is the same to
-// the bit (Lut.SkyViewRowsAreTheTexelsMarches holds the table equal to each texel marched
+// Included inside glsl::LutShader (lut.cpp), after the shaders: the sun part of a fan of
+// marches four directions at once (SSE2). lut.glsl's lut_march_fan computes the view nodes
+// its directions share once (a sky-view row's azimuths, a multiple-scattering texel's); for
+// the directions whose ray has the shared pieces, what is left per node is lut_sun_node (the
+// sun's transmittance and, for the sun as source, Psi_ms) and lut_add_interval. This file
+// does exactly those operations, lane by lane, in the order lut.glsl does them, so every
+// value is the same to the bit (Lut.SkyViewRowsAreTheTexelsMarches and
+// Lut.MultipleScatteringFansAreTheMarches hold the tables equal to each direction marched
 // alone by lut.glsl's own functions). The lookups' fetches and the exponentials stay
 // scalar; the rest runs on four lanes. If you change lut_sun_node, transmittance_to_sun_at,
-// multiple_scattering_toward_at or lut_add_interval, change this too (the test fails until
+// multiple_scattering_toward_at or lut_add_interval, change this too (the tests fail until
 // you do). Without SSE2 (or with ORRERY_NO_SIMD defined) the scalar loop of lut.glsl's
 // functions runs instead.
 // (BENCHMARKS.md, "The CPU sky view: what a node owes to its radius once, the sun part four
@@ -184,13 +186,13 @@ LaneSun lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu, int source) {
 }
 #endif
 
-// The texels index[0 .. count) of a row whose rays have the row's pieces: each one's sun part
-// at the row's nodes (piece p's n + 1 nodes at nodes[p (n + 1)]), summed per interval as
-// lut_integrate does, into out[index[i]]. nus[i], mu_s0[i]: the texel's cosine with the sun
-// and its sun cosine at the march's start r0.
-void sky_view_row_lit(const LutViewNode* nodes, int pieces, const bool* piece_used, int n, float r0, int count,
-                      const int* index, const float* nus, const float* mu_s0, vec3 tau_end, int source,
-                      LutScattering* out) {
+// The directions index[0 .. count) of a fan whose rays have the shared pieces: each one's sun
+// part at the shared nodes (piece p's n + 1 nodes at nodes[p (n + 1)]), summed per interval
+// as lut_integrate does, into out[index[i]]. nus[i], mu_s0[i]: the direction's cosine with
+// the sun and its sun cosine at the march's start r0.
+void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_used, int n, float r0, int count,
+                       const int* index, const float* nus, const float* mu_s0, vec3 tau_end, int source,
+                       LutScattering* out) {
 #if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
   for (int g = 0; g < count; g += 4) {
     alignas(16) float nu4[4], rms4[4];
