@@ -160,13 +160,13 @@ vec3 sky_pixel(vec3 dir) {
 #endif
 #else
   // One lookup position for the three tables (sky_view_lookup and sky_view_multiple_lookup
-  // each compute it). The table always holds the multiple part (switching it costs no
+  // each compute it; the multiple table's azimuths are its own). The table always holds the multiple part (switching it costs no
   // re-render); it is added only when the frame has multiple scattering on.
   vec2 uv = sky_view_uv(r, u_camera_altitude_m, mu, mu_s, nu);
   vec3 radiance = textureLod(sky_view_rayleigh, uv, 0.0).rgb * lut_rayleigh_phase(nu) +
                   textureLod(sky_view_mie, uv, 0.0).rgb * lut_mie_phase(nu);
 #ifndef LUT_NO_MULTIPLE_SCATTERING
-  if (atmosphere_multiple_scattering_on != 0) radiance += textureLod(sky_view_multiple, uv, 0.0).rgb;
+  if (atmosphere_multiple_scattering_on != 0) radiance += textureLod(sky_view_multiple, sky_view_multiple_uv(uv), 0.0).rgb;
 #endif
 #ifdef LUT_SHADE_DISC
   vec3 disc = sun_disc_radiance(dir);

@@ -124,6 +124,62 @@ inline vec4 texture(const sampler3D& s, vec3 uvw) {
   return mix(mix(a0, b0, y.f), mix(a1, b1, y.f), z.f);
 }
 
+// exp for Psi_ms (lut.glsl's lut_psi_exp on the CPU): one routine for four lanes, so that
+// the CPU's sky view (four azimuths at once, atmosphere/src/lut_fan_lanes.h) and a march
+// alone get the same bits; glibc's expf is not to the bit what a vector routine computes.
+// Cody-Waite reduction x = n ln2 + r (|r| <= ln2 / 2; ln2's high part has 9 bits, so n ln2_hi
+// is exact for |n| <= 2^15), e^r by its Taylor series to r^7 (truncation under 6e-9
+// relative), then 2^n as two factors 2^(n/2) 2^(n - n/2), each a normal float for n in
+// [-150, 128]: results below FLT_MIN come out as denormals, above FLT_MAX as inf. NaN stays
+// NaN (the clamp keeps its second operand's NaN). Max error 1.2 ulp (tests/atmosphere).
+#if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
+[[gnu::always_inline]] inline __m128 exp_ps(__m128 x) {
+  x = _mm_min_ps(_mm_set1_ps(89.0f), _mm_max_ps(_mm_set1_ps(-104.0f), x));
+  const __m128i n = _mm_cvtps_epi32(_mm_mul_ps(x, _mm_set1_ps(1.44269504088896341f)));  // nearest
+  const __m128 fn = _mm_cvtepi32_ps(n);
+  const __m128 r = _mm_sub_ps(_mm_sub_ps(x, _mm_mul_ps(fn, _mm_set1_ps(0.693359375f))),
+                              _mm_mul_ps(fn, _mm_set1_ps(-2.12194440e-4f)));
+  __m128 p = _mm_set1_ps(1.0f / 5040.0f);
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.0f / 720.0f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.0f / 120.0f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.0f / 24.0f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.0f / 6.0f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(0.5f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.0f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.0f));
+  const __m128i n1 = _mm_srai_epi32(n, 1), n2 = _mm_sub_epi32(n, n1);
+  const __m128i bias = _mm_set1_epi32(127);
+  const __m128 s1 = _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(n1, bias), 23));
+  const __m128 s2 = _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(n2, bias), 23));
+  return _mm_mul_ps(_mm_mul_ps(p, s1), s2);
+}
+inline vec3 exp_psi(vec3 v) {
+  alignas(16) float f[4] = {v.x, v.y, v.z, 0.0f};
+  _mm_store_ps(f, exp_ps(_mm_load_ps(f)));
+  return vec3(f[0], f[1], f[2]);
+}
+#else
+// The same operations one value at a time (the same bits as the lanes').
+inline float exp_psi1(float x) {
+  x = x != x ? x : std::min(89.0f, std::max(-104.0f, x));
+  if (x != x) return x;
+  const int n = static_cast<int>(std::nearbyint(x * 1.44269504088896341f));
+  const float fn = static_cast<float>(n);
+  const float r = (x - fn * 0.693359375f) - fn * -2.12194440e-4f;
+  float p = 1.0f / 5040.0f;
+  p = p * r + 1.0f / 720.0f;
+  p = p * r + 1.0f / 120.0f;
+  p = p * r + 1.0f / 24.0f;
+  p = p * r + 1.0f / 6.0f;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  const int n1 = n >> 1, n2 = n - n1;
+  return (p * std::ldexp(1.0f, n1)) * std::ldexp(1.0f, n2);
+}
+inline vec3 exp_psi(vec3 v) { return vec3(exp_psi1(v.x), exp_psi1(v.y), exp_psi1(v.z)); }
+#endif
+
 // textureLod(s, x, 0): the shader samples with an explicit level (the tables have no
 // mipmaps) so that lookups inside branches need no derivatives and the branches stay real.
 template <class S, class X>

@@ -43,6 +43,7 @@ struct LutUniforms {
   int lut_steps = 12;
   int lut_uniform_nodes = 0;
   ivec2 sky_view_size{0};
+  ivec2 sky_view_multiple_size{0};
 };
 
 // The two files' global scope: uniforms as members, functions as member functions.
@@ -77,6 +78,7 @@ std::optional<std::string> lut_spec_error(const LutSpec& s) {
   for (auto problem : {range("multiple_scattering_s", s.multiple_scattering_s, 2, 1024),
                        range("multiple_scattering_h", s.multiple_scattering_h, 2, 1024),
                        range("sky_view_azimuth", s.sky_view_azimuth, 2, 4096),
+                       range("sky_view_multiple_azimuth", s.sky_view_multiple_azimuth, 2, 4096),
                        range("sky_view_zenith", s.sky_view_zenith, 4, 4096), range("steps", s.steps, 2, 1024),
                        range("space_steps", s.space_steps, 2, 1024),
                        range("multiple_scattering_steps", s.multiple_scattering_steps, 2, 1024),
@@ -293,6 +295,7 @@ SkyViewTable LutEvaluator::build_sky_view(double r_m, double mu_s, bool with_ms,
   const LutSpec& spec = impl_->spec;
   SkyViewTable t;
   t.size_azimuth = spec.sky_view_azimuth;
+  t.size_azimuth_multiple = spec.sky_view_multiple_azimuth;
   t.size_zenith = spec.sky_view_zenith;
   // From space (space_sky_view) the viewer's own radius: the rows span its limb band.
   const bool from_space = space_sky_view(impl_->params, r_m);
@@ -302,31 +305,40 @@ SkyViewTable LutEvaluator::build_sky_view(double r_m, double mu_s, bool with_ms,
   std::size_t n = static_cast<std::size_t>(t.size_azimuth) * t.size_zenith;
   t.rayleigh_rgba.assign(n * 4, 0.0f);
   t.mie_rgba.assign(n * 4, 0.0f);
-  t.multiple_rgba.assign(n * 4, 0.0f);
+  t.multiple_rgba.assign(static_cast<std::size_t>(t.size_azimuth_multiple) * t.size_zenith * 4, 0.0f);
   if (impl_->params.empty()) return t;
   glsl::LutShader s = impl_->shader(with_ms);
   s.sky_view_size = {t.size_azimuth, t.size_zenith};
+  s.sky_view_multiple_size = {t.size_azimuth_multiple, t.size_zenith};
   if (from_space) {  // each texel marches from where it enters, its nodes evenly spaced
     s.lut_steps = spec.space_steps;
     s.lut_uniform_nodes = 1;
   }
   // A row at once (sky_view_row in lut.glsl: the nodes shared by its texels, the same values
-  // as sky_view_texel's).
+  // as sky_view_texel's and sky_view_multiple_texel's). Without multiple scattering its
+  // table stays 0 (the lookups would return 0).
   parallel_for(static_cast<std::size_t>(t.size_zenith), spec.threads, [&](std::size_t j) {
     std::vector<glsl::LutScattering> row(static_cast<std::size_t>(t.size_azimuth));
+    std::vector<glsl::LutScattering> row_m(static_cast<std::size_t>(t.size_azimuth_multiple));
+    const float r = float(t.r_m), h = float(t.altitude_m), m = float(t.mu_s);
     if (by_row) {
-      s.sky_view_row(float(t.r_m), float(t.altitude_m), float(t.mu_s), int(j), row.data());
+      s.sky_view_row(r, h, m, int(j), row.data(), with_ms ? row_m.data() : nullptr);
     } else {
-      for (int i = 0; i < t.size_azimuth; ++i)
-        row[static_cast<std::size_t>(i)] = s.sky_view_texel(float(t.r_m), float(t.altitude_m), float(t.mu_s), i, int(j));
+      for (int i = 0; i < t.size_azimuth; ++i) row[static_cast<std::size_t>(i)] = s.sky_view_texel(r, h, m, i, int(j));
+      if (with_ms)
+        for (int i = 0; i < t.size_azimuth_multiple; ++i)
+          row_m[static_cast<std::size_t>(i)] = s.sky_view_multiple_texel(r, h, m, i, int(j));
     }
     for (int i = 0; i < t.size_azimuth; ++i) {
       const glsl::LutScattering& v = row[static_cast<std::size_t>(i)];
       std::size_t texel = j * static_cast<std::size_t>(t.size_azimuth) + i;
       put(t.rayleigh_rgba, texel, v.rayleigh);
       put(t.mie_rgba, texel, v.mie);
-      put(t.multiple_rgba, texel, v.multiple);
     }
+    if (with_ms)
+      for (int i = 0; i < t.size_azimuth_multiple; ++i)
+        put(t.multiple_rgba, j * static_cast<std::size_t>(t.size_azimuth_multiple) + i,
+            row_m[static_cast<std::size_t>(i)].multiple);
   });
   return t;
 }
@@ -334,9 +346,10 @@ SkyViewTable LutEvaluator::build_sky_view(double r_m, double mu_s, bool with_ms,
 LutResult LutEvaluator::evaluate_ray(const SkyViewTable& sky, double mu, double nu) const {
   glsl::LutShader s = impl_->multiple;
   s.sky_view_size = {sky.size_azimuth, sky.size_zenith};
+  s.sky_view_multiple_size = {sky.size_azimuth_multiple, sky.size_zenith};
   s.sky_view_rayleigh = {sky.rayleigh_rgba.data(), sky.size_azimuth, sky.size_zenith, 4};
   s.sky_view_mie = {sky.mie_rgba.data(), sky.size_azimuth, sky.size_zenith, 4};
-  s.sky_view_multiple = {sky.multiple_rgba.data(), sky.size_azimuth, sky.size_zenith, 4};
+  s.sky_view_multiple = {sky.multiple_rgba.data(), sky.size_azimuth_multiple, sky.size_zenith, 4};
   float r = float(sky.r_m), h = float(sky.altitude_m), m = float(clamp_cosine(mu)), ms = float(sky.mu_s),
         n = float(clamp_cosine(nu));
   LutResult out;

@@ -139,10 +139,7 @@ void lane_multiple_scattering(float ms_v, __m128 mu_s, float mu_v, __m128 nu, __
   lane_lookup(atmosphere_multiple_scattering, _mm_mul_ps(_mm_add_ps(zero, tc), _mm_set1_ps(0.5f)), y, a);
   __m128 psi[3];
   for (int c = 0; c < 3; ++c) {
-    alignas(16) float v[4];
-    _mm_store_ps(v, a[c]);
-    for (float& x : v) x = std::exp(x);  // glm::exp: std::exp per channel
-    psi[c] = _mm_load_ps(v);
+    psi[c] = exp_ps(a[c]);  // exp_psi's routine, four lanes at once
     out_r[c] = out_m[c] = psi[c];
   }
   if (atmosphere_multiple_scattering_shape == 0) return;
@@ -176,8 +173,11 @@ LaneSun lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu, int source) {
   LaneSun o;
   const __m128 mu_s_t =
       lane_clamp(_mm_div_ps(_mm_add_ps(rms, _mm_mul_ps(_mm_set1_ps(v.t), nu)), _mm_set1_ps(v.r_t)), -1.0f, 1.0f);
-  lane_transmittance_to_sun(v.sun_r, mu_s_t, o.sun);
-  if (source == kLutSourceTransfer) {
+  if (source != kLutSourceSunMultiple) lane_transmittance_to_sun(v.sun_r, mu_s_t, o.sun);
+  else for (int c = 0; c < 3; ++c) o.sun[c] = _mm_set1_ps(0.0f);
+  if (source == kLutSourceSunSingle) {
+    for (int c = 0; c < 3; ++c) o.ms[c] = o.msm[c] = _mm_set1_ps(0.0f);
+  } else if (source == kLutSourceTransfer) {
     for (int c = 0; c < 3; ++c) o.ms[c] = o.msm[c] = _mm_set1_ps(1.0f);
   } else {
     lane_multiple_scattering(v.ms_v, mu_s_t, v.mu_v, nu, o.ms, o.msm);
@@ -194,6 +194,7 @@ void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_u
                        const int* index, const float* nus, const float* mu_s0, vec3 tau_end, int source,
                        LutScattering* out) {
 #if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
+  const bool with_single = source != kLutSourceSunMultiple, with_multiple = source != kLutSourceSunSingle;
   for (int g = 0; g < count; g += 4) {
     alignas(16) float nu4[4], rms4[4];
     for (int l = 0; l < 4; ++l) {
@@ -211,16 +212,20 @@ void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_u
       for (int k = 1; k <= n; ++k) {
         const LutViewNode& v = piece[k];
         LaneSun sn = lane_sun_node(v, rms, nu, source);
-        // lut_add_interval: mix(a, b, t) = a (1 - t) + b t per channel.
+        // lut_add_interval (the parts the source has): mix(a, b, t) = a (1 - t) + b t per channel.
         for (int c = 0; c < 3; ++c) {
           const __m128 rc = _mm_set1_ps(v.ray_c[c]), rc1 = _mm_set1_ps(1.0f - v.ray_c[c]);
           const __m128 mc = _mm_set1_ps(v.mie_c[c]), mc1 = _mm_set1_ps(1.0f - v.mie_c[c]);
           const __m128 rw = _mm_set1_ps(v.ray_w[c]), mw = _mm_set1_ps(v.mie_w[c]);
-          ar[c] = _mm_add_ps(ar[c], _mm_mul_ps(rw, _mm_add_ps(_mm_mul_ps(prev.sun[c], rc1), _mm_mul_ps(sn.sun[c], rc))));
-          am[c] = _mm_add_ps(am[c], _mm_mul_ps(mw, _mm_add_ps(_mm_mul_ps(prev.sun[c], mc1), _mm_mul_ps(sn.sun[c], mc))));
-          const __m128 pr = _mm_mul_ps(rw, _mm_add_ps(_mm_mul_ps(prev.ms[c], rc1), _mm_mul_ps(sn.ms[c], rc)));
-          const __m128 pm = _mm_mul_ps(mw, _mm_add_ps(_mm_mul_ps(prev.msm[c], mc1), _mm_mul_ps(sn.msm[c], mc)));
-          ams[c] = _mm_add_ps(ams[c], _mm_add_ps(pr, pm));
+          if (with_single) {
+            ar[c] = _mm_add_ps(ar[c], _mm_mul_ps(rw, _mm_add_ps(_mm_mul_ps(prev.sun[c], rc1), _mm_mul_ps(sn.sun[c], rc))));
+            am[c] = _mm_add_ps(am[c], _mm_mul_ps(mw, _mm_add_ps(_mm_mul_ps(prev.sun[c], mc1), _mm_mul_ps(sn.sun[c], mc))));
+          }
+          if (with_multiple) {
+            const __m128 pr = _mm_mul_ps(rw, _mm_add_ps(_mm_mul_ps(prev.ms[c], rc1), _mm_mul_ps(sn.ms[c], rc)));
+            const __m128 pm = _mm_mul_ps(mw, _mm_add_ps(_mm_mul_ps(prev.msm[c], mc1), _mm_mul_ps(sn.msm[c], mc)));
+            ams[c] = _mm_add_ps(ams[c], _mm_add_ps(pr, pm));
+          }
         }
         prev = sn;
       }
@@ -242,7 +247,7 @@ void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_u
       LutSunNode sun_prev = lut_sun_node(piece[0], r0, mu_s0[i], nus[i], source);
       for (int k = 1; k <= n; ++k) {
         LutSunNode sn = lut_sun_node(piece[k], r0, mu_s0[i], nus[i], source);
-        acc = lut_add_interval(acc, piece[k], sun_prev, sn);
+        acc = lut_add_interval(acc, piece[k], sun_prev, sn, source);
         sun_prev = sn;
       }
     }

@@ -20,18 +20,25 @@ void LutGpu::init(const atmosphere::LutSpec& spec) {
   if (auto problem = atmosphere::lut_spec_error(spec)) throw Error("lut method: " + *problem);
   spec_ = spec;
   vao_ = gl::make_vertex_array();
+  // The Rayleigh and Mie tables, one target of two; the multiple table, its own (fewer azimuths).
   sky_fbo_ = gl::make_framebuffer();
-  GLenum buffers[3];
+  sky_multiple_fbo_ = gl::make_framebuffer();
+  GLenum buffers[2];
   for (int i = 0; i < 3; ++i) {
     sky_[i] = gl::make_texture(GL_TEXTURE_2D);
-    glTextureStorage2D(sky_[i].id(), 1, GL_RGBA32F, spec.sky_view_azimuth, spec.sky_view_zenith);
+    const int width = i == 2 ? spec.sky_view_multiple_azimuth : spec.sky_view_azimuth;
+    glTextureStorage2D(sky_[i].id(), 1, GL_RGBA32F, width, spec.sky_view_zenith);
     linear_clamp(sky_[i].id());
-    glNamedFramebufferTexture(sky_fbo_.id(), static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + i), sky_[i].id(), 0);
-    buffers[i] = static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + i);
+    const GLuint fbo = i == 2 ? sky_multiple_fbo_.id() : sky_fbo_.id();
+    const int attachment = i == 2 ? 0 : i;
+    glNamedFramebufferTexture(fbo, static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + attachment), sky_[i].id(), 0);
+    if (i < 2) buffers[i] = static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + i);
   }
-  glNamedFramebufferDrawBuffers(sky_fbo_.id(), 3, buffers);
-  if (glCheckNamedFramebufferStatus(sky_fbo_.id(), GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw Error("lut method: cannot create the sky-view target (3 x RGBA32F)");
+  glNamedFramebufferDrawBuffers(sky_fbo_.id(), 2, buffers);
+  glNamedFramebufferDrawBuffer(sky_multiple_fbo_.id(), GL_COLOR_ATTACHMENT0);
+  if (glCheckNamedFramebufferStatus(sky_fbo_.id(), GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
+      glCheckNamedFramebufferStatus(sky_multiple_fbo_.id(), GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("lut method: cannot create the sky-view targets (3 x RGBA32F)");
   aerial_fbo_ = gl::make_framebuffer();  // no attachments: the pass stores into the volume
   glNamedFramebufferParameteri(aerial_fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, spec.aerial_width);
   glNamedFramebufferParameteri(aerial_fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, spec.aerial_height);
@@ -68,19 +75,23 @@ int LutGpu::sync(const atmosphere::TableSet& tables) {
   return 1;
 }
 
-bool LutGpu::update_sky_view(const gl::Program& program, double r_m, double altitude_m, double mu_s, int steps) {
+bool LutGpu::update_sky_view(const gl::Program& single, const gl::Program& multiple, double r_m, double altitude_m,
+                             double mu_s, int steps) {
   if (sky_tables_key_ == ms_key_ && r_m == sky_r_ && mu_s == sky_mu_s_ && sky_shape_ == shape_) return false;
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, sky_fbo_.id());
-  glViewport(0, 0, spec_.sky_view_azimuth, spec_.sky_view_zenith);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
-  glUseProgram(program.id());
-  bind(program, steps, true, r_m > params_.top_radius_m);  // from space: sky rays, evenly spaced nodes
-  glUniform1f(program.uniform("u_view_r"), static_cast<float>(r_m));
-  glUniform1f(program.uniform("u_view_altitude"), static_cast<float>(altitude_m));
-  glUniform1f(program.uniform("u_view_mu_s"), static_cast<float>(mu_s));
   glBindVertexArray(vao_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  for (int part = 0; part < 2; ++part) {
+    const gl::Program& program = part == 0 ? single : multiple;
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, part == 0 ? sky_fbo_.id() : sky_multiple_fbo_.id());
+    glViewport(0, 0, part == 0 ? spec_.sky_view_azimuth : spec_.sky_view_multiple_azimuth, spec_.sky_view_zenith);
+    glUseProgram(program.id());
+    bind(program, steps, true, r_m > params_.top_radius_m);  // from space: sky rays, evenly spaced nodes
+    glUniform1f(program.uniform("u_view_r"), static_cast<float>(r_m));
+    glUniform1f(program.uniform("u_view_altitude"), static_cast<float>(altitude_m));
+    glUniform1f(program.uniform("u_view_mu_s"), static_cast<float>(mu_s));
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
   sky_tables_key_ = ms_key_;
   sky_r_ = r_m;
   sky_mu_s_ = mu_s;
@@ -152,6 +163,7 @@ void LutGpu::set_uniforms(const std::function<GLint(const char*)>& u, int steps,
   glUniform1i(u("lut_steps"), steps);
   glUniform1i(u("lut_uniform_nodes"), uniform_nodes ? 1 : 0);
   glUniform2i(u("sky_view_size"), spec_.sky_view_azimuth, spec_.sky_view_zenith);
+  glUniform2i(u("sky_view_multiple_size"), spec_.sky_view_multiple_azimuth, spec_.sky_view_zenith);
   glBindTextureUnit(static_cast<GLuint>(ms_unit), ms_.id());
   glUniform1i(u("atmosphere_multiple_scattering"), ms_unit);
   if (sky_unit < 0) return;

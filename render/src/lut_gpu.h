@@ -43,8 +43,11 @@ class LutGpu {
   // number of tables rebuilt (0 or 1).
   int sync(const atmosphere::TableSet& tables);
   // Renders the sky-view table for a viewer at radius r (altitude h, both clamped into the
-  // atmosphere) and sun mu_s, unless it is current; returns true when it rendered.
-  bool update_sky_view(const gl::Program& program, double r_m, double altitude_m, double mu_s, int steps);
+  // atmosphere) and sun mu_s, unless it is current; returns true when it rendered. single:
+  // sky_view.frag (the Rayleigh and Mie tables), multiple: the same with SKY_VIEW_MULTIPLE
+  // (the multiple table, LutSpec::sky_view_multiple_azimuth wide).
+  bool update_sky_view(const gl::Program& single, const gl::Program& multiple, double r_m, double altitude_m,
+                       double mu_s, int steps);
   // Renders the aerial-perspective volume for view v (every slice: the march from the viewer
   // along each froxel's centre ray to the slice's distance), unless it is current; returns
   // true when it rendered. The program is aerial_perspective.frag.
@@ -73,7 +76,7 @@ class LutGpu {
   glm::vec3 mie_legendre_1_{0.0f}, mie_legendre_2_{0.0f};  // chi_1, chi_2 of the Mie phase (lut.glsl)
   bool shape_ = true, sky_shape_ = true, aerial_shape_ = true;
   gl::Texture ms_, sky_[3];
-  gl::Framebuffer sky_fbo_;
+  gl::Framebuffer sky_fbo_, sky_multiple_fbo_;
   gl::VertexArray vao_;
   std::uint64_t ms_key_ = 0, sky_tables_key_ = 0;
   double sky_r_ = -1.0, sky_mu_s_ = -2.0;

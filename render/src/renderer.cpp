@@ -657,9 +657,12 @@ struct Renderer::Impl {
     double r_view = std::max(r_cam, atmo.bottom_radius_m);
     double mu_s = glm::dot(cam_rel_planet / r_cam, sun_dir);
     const gl::Program& sv = program("fullscreen.vert", "sky_view.frag");
-    glUseProgram(sv.id());
-    bind_tables(sv);
-    if (lut_gpu.update_sky_view(sv, r_view, std::max(camera_altitude, 0.0), mu_s,
+    const gl::Program& sv_multiple = program("fullscreen.vert", "sky_view.frag", "#define SKY_VIEW_MULTIPLE 1\n");
+    for (const gl::Program* p : {&sv, &sv_multiple}) {
+      glUseProgram(p->id());
+      bind_tables(*p);
+    }
+    if (lut_gpu.update_sky_view(sv, sv_multiple, r_view, std::max(camera_altitude, 0.0), mu_s,
                                 from_space ? options.lut.space_steps : options.lut.steps)) {
       stats.add("render.sky_view_updates");
       stats.passes_run.push_back("sky_view");

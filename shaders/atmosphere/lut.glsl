@@ -31,11 +31,14 @@
 //   int   lut_uniform_nodes;                  1: the nodes evenly spaced in distance (a sky
 //                                             ray from space: lut_view_node), 0: crowded
 //   ivec2 sky_view_size;                      (azimuth, zenith) texels; zenith even
+//   ivec2 sky_view_multiple_size;             the same for sky_view_multiple (fewer azimuths,
+//                                             the same rows)
 // Samplers (GL_LINEAR, GL_CLAMP_TO_EDGE, RGBA32F):
 //   sampler2D atmosphere_multiple_scattering;  two parts side by side, each x = sun angle
 //                                             (sqrt-crowded at the horizon), y = height:
 //                                             [ln Psi_ms, m_xz | g_z, g_x, m_zz, m_xx]
 //   sampler2D sky_view_rayleigh, sky_view_mie, sky_view_multiple;  x = azimuth, y = zenith
+//                                             (sky_view_multiple: sky_view_multiple_size)
 // Radiance is per unit sun irradiance (1/sr), as in evaluate.glsl.
 
 #ifndef ORRERY_CPU
@@ -53,6 +56,7 @@ uniform vec3 atmosphere_mie_legendre_2;
 uniform int lut_steps;
 uniform int lut_uniform_nodes;
 uniform ivec2 sky_view_size;
+uniform ivec2 sky_view_multiple_size;
 uniform sampler2D atmosphere_multiple_scattering;
 uniform sampler2D sky_view_rayleigh;
 uniform sampler2D sky_view_mie;
@@ -69,13 +73,19 @@ struct LutScattering {
 #endif
 
 // The sources a march integrates: the sun (sky and aerial perspective), or for the
-// multiple-scattering table the sun with an isotropic phase and a unit source (f_ms).
+// multiple-scattering table the sun with an isotropic phase and a unit source (f_ms); the
+// sun's single scattering alone (the sky view's first two tables: no Psi_ms lookup), or its
+// multiple scattering alone (the sky view's multiple table: no sun transmittance lookup).
 #ifdef ORRERY_CPU
 static constexpr int kLutSourceSun = 0;
 static constexpr int kLutSourceTransfer = 1;
+static constexpr int kLutSourceSunSingle = 2;
+static constexpr int kLutSourceSunMultiple = 3;
 #else
 const int kLutSourceSun = 0;
 const int kLutSourceTransfer = 1;
+const int kLutSourceSunSingle = 2;
+const int kLutSourceSunMultiple = 3;
 #endif
 
 LutScattering lut_zero() {
@@ -174,6 +184,11 @@ struct LutMultiple {
   vec3 rayleigh;
   vec3 mie;
 };
+#ifndef ORRERY_CPU
+// exp of the table's ln Psi_ms. On the CPU one routine for a value and for four lanes
+// (glsl_cpu.h), so that the sky view's four azimuths at once get a march's bits.
+vec3 exp_psi(vec3 x) { return exp(x); }
+#endif
 LutMultiple multiple_scattering_toward_at(float ms_v, float mu_s, float mu_v, float nu) {
   LutMultiple o;
   o.rayleigh = vec3(0.0f);
@@ -183,7 +198,7 @@ LutMultiple multiple_scattering_toward_at(float ms_v, float mu_s, float mu_v, fl
 #endif
   if (atmosphere_multiple_scattering_on == 0) return o;
   vec4 a = textureLod(atmosphere_multiple_scattering, multiple_scattering_uv_at(ms_v, mu_s, 0), 0.0f);
-  vec3 psi = exp(vec3(a));
+  vec3 psi = exp_psi(vec3(a));
   o.rayleigh = psi;
   o.mie = psi;
 #if defined(LUT_MS_ISOTROPIC) && !defined(ORRERY_CPU)
@@ -300,7 +315,8 @@ LutViewNode lut_view_node(LutViewNode prev, float r, float h, float mu, float t_
   return v;
 }
 // What a node owes to the sun (sun: mu_s, nu at the ray's start r): the sun's transmittance
-// and Psi_ms (or 1) for the Rayleigh and the Mie scatterer.
+// and Psi_ms (or 1) for the Rayleigh and the Mie scatterer; 0 for a part the source leaves
+// out.
 struct LutSunNode {
   vec3 sun;
   vec3 ms;
@@ -309,10 +325,14 @@ struct LutSunNode {
 LutSunNode lut_sun_node(LutViewNode v, float r, float mu_s, float nu, int source) {
   LutSunNode o;
   float mu_s_t = clamp_cosine((r * mu_s + v.t * nu) / v.r_t);
-  o.sun = transmittance_to_sun_at(v.sun_r, mu_s_t);
+  o.sun = vec3(0.0f);
+  if (source != kLutSourceSunMultiple) o.sun = transmittance_to_sun_at(v.sun_r, mu_s_t);
   o.ms = vec3(1.0f);
   o.msm = vec3(1.0f);
-  if (source != kLutSourceTransfer) {
+  if (source == kLutSourceSunSingle) {
+    o.ms = vec3(0.0f);
+    o.msm = vec3(0.0f);
+  } else if (source != kLutSourceTransfer) {
     LutMultiple m = multiple_scattering_toward_at(v.ms_v, mu_s_t, v.mu_v, nu);
     o.ms = m.rayleigh;
     o.msm = m.mie;
@@ -320,11 +340,15 @@ LutSunNode lut_sun_node(LutViewNode v, float r, float mu_s, float nu, int source
   return o;
 }
 // The interval before node v onto acc: the smooth factors (the sun's transmittance, Psi_ms)
-// weighted by the integrand's centroid between the two nodes' values.
-LutScattering lut_add_interval(LutScattering acc, LutViewNode v, LutSunNode a, LutSunNode b) {
-  acc.rayleigh += v.ray_w * mix(a.sun, b.sun, v.ray_c);
-  acc.mie += v.mie_w * mix(a.sun, b.sun, v.mie_c);
-  acc.multiple += v.ray_w * mix(a.ms, b.ms, v.ray_c) + v.mie_w * mix(a.msm, b.msm, v.mie_c);
+// weighted by the integrand's centroid between the two nodes' values; the parts the source
+// has.
+LutScattering lut_add_interval(LutScattering acc, LutViewNode v, LutSunNode a, LutSunNode b, int source) {
+  if (source != kLutSourceSunMultiple) {
+    acc.rayleigh += v.ray_w * mix(a.sun, b.sun, v.ray_c);
+    acc.mie += v.mie_w * mix(a.sun, b.sun, v.mie_c);
+  }
+  if (source != kLutSourceSunSingle)
+    acc.multiple += v.ray_w * mix(a.ms, b.ms, v.ray_c) + v.mie_w * mix(a.msm, b.msm, v.mie_c);
   return acc;
 }
 
@@ -343,7 +367,7 @@ LutScattering lut_integrate(LutScattering acc, float r, float h, float mu, float
   for (int i = 0; i <= n; ++i) {
     LutViewNode v = lut_view_node(prev, r, h, mu, t_a, t_b, dense_at_end, i, n);
     LutSunNode sn = lut_sun_node(v, r, mu_s, nu, source);
-    if (i > 0) acc = lut_add_interval(acc, v, sun_prev, sn);
+    if (i > 0) acc = lut_add_interval(acc, v, sun_prev, sn, source);
     prev = v;
     sun_prev = sn;
   }
@@ -488,31 +512,47 @@ int lut_piece_bounds(float mu, float t0, float end, float turn, float leave, vec
   }
   return count;
 }
-void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* nus, int count, int source, int steps,
-                   LutScattering* out) {
-  // lut_march_between_steps' bounds for the whole ray.
+// The view nodes a fan's directions share: lut_march_between_steps' bounds for the whole
+// ray, and per piece (lut_integrate's, without the sun) its n + 1 nodes.
+struct LutFan {
+  float r, h, mu, end, lowest;
+  int n, pieces;
+  float bounds[5];
+  bool used[4];
+  std::vector<LutViewNode> nodes;
+  vec3 tau_end;
+};
+LutFan lut_fan_nodes(float r, float h, float mu, int steps) {
+  LutFan f;
+  f.r = r;
+  f.h = h;
+  f.mu = mu;
   bool g = lut_hits_ground(r, h, mu);
-  float end = min(g ? lut_distance_to_ground(r, h, mu) : distance_to_top(r, mu), 3.0e38f);
-  float lowest = mu < 0.0f ? min(-r * mu, end) : 0.0f;
-  float row_bounds[5] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-  bool row_desc[4] = {false, false, false, false};
-  int row_pieces = end <= 0.0f ? 0 : lut_piece_bounds(mu, 0.0f, end, lowest, -1.0f, vec2(-1.0f), 4, row_bounds, row_desc);
-  // The shared view nodes, piece by piece (lut_integrate's, without the sun), and the
-  // optical depth at the end. Pieces of no length are skipped, as lut_integrate does.
-  int n = max(steps, 2);
-  std::vector<LutViewNode> nodes(static_cast<std::size_t>(row_pieces) * static_cast<std::size_t>(n + 1));
-  vec3 tau_end = vec3(0.0f);
-  bool piece_used[4] = {false, false, false, false};
-  for (int p = 0; p < row_pieces; ++p) {
-    if (row_bounds[p + 1] - row_bounds[p] <= 0.0f) continue;
-    piece_used[p] = true;
-    LutViewNode prev = lut_view_start(row_bounds[p], tau_end);
-    for (int i = 0; i <= n; ++i) {
-      prev = lut_view_node(prev, r, h, mu, row_bounds[p], row_bounds[p + 1], row_desc[p], i, n);
-      nodes[static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1) + static_cast<std::size_t>(i)] = prev;
+  f.end = min(g ? lut_distance_to_ground(r, h, mu) : distance_to_top(r, mu), 3.0e38f);
+  f.lowest = mu < 0.0f ? min(-r * mu, f.end) : 0.0f;
+  for (int p = 0; p < 5; ++p) f.bounds[p] = 0.0f;
+  bool desc[4] = {false, false, false, false};
+  f.pieces = f.end <= 0.0f ? 0 : lut_piece_bounds(mu, 0.0f, f.end, f.lowest, -1.0f, vec2(-1.0f), 4, f.bounds, desc);
+  // Pieces of no length are skipped, as lut_integrate does.
+  f.n = max(steps, 2);
+  f.nodes.resize(static_cast<std::size_t>(f.pieces) * static_cast<std::size_t>(f.n + 1));
+  f.tau_end = vec3(0.0f);
+  for (int p = 0; p < 4; ++p) f.used[p] = false;
+  for (int p = 0; p < f.pieces; ++p) {
+    if (f.bounds[p + 1] - f.bounds[p] <= 0.0f) continue;
+    f.used[p] = true;
+    LutViewNode prev = lut_view_start(f.bounds[p], f.tau_end);
+    for (int i = 0; i <= f.n; ++i) {
+      prev = lut_view_node(prev, r, h, mu, f.bounds[p], f.bounds[p + 1], desc[p], i, f.n);
+      f.nodes[static_cast<std::size_t>(p) * static_cast<std::size_t>(f.n + 1) + static_cast<std::size_t>(i)] = prev;
     }
-    tau_end = prev.tau;
+    f.tau_end = prev.tau;
   }
+  return f;
+}
+// The fan's count directions (sun cosine mu_s0[i] at r, cosine nus[i] with the ray) into out.
+void lut_fan_directions(const LutFan& f, const float* mu_s0, const float* nus, int count, int source,
+                        LutScattering* out) {
   // The directions with the shared pieces, their cosines with the sun and their sun cosines
   // at r: their sun parts are summed four at once (lut_fan_sun_parts,
   // atmosphere/src/lut_fan_lanes.h).
@@ -523,13 +563,13 @@ void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* 
     // Its pieces: the shared ones unless a shadow edge splits them.
     float bounds[5] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
     bool desc[4] = {false, false, false, false};
-    int pieces = end <= 0.0f ? 0
-                             : lut_piece_bounds(mu, 0.0f, end, lowest, -1.0f, lut_shadow_crossings(r, mu, mu_s0[i], nus[i]),
-                                                4, bounds, desc);
-    bool same = pieces == row_pieces;
-    for (int p = 0; same && p <= pieces; ++p) same = bounds[p] == row_bounds[p];
+    int pieces = f.end <= 0.0f ? 0
+                               : lut_piece_bounds(f.mu, 0.0f, f.end, f.lowest, -1.0f,
+                                                  lut_shadow_crossings(f.r, f.mu, mu_s0[i], nus[i]), 4, bounds, desc);
+    bool same = pieces == f.pieces;
+    for (int p = 0; same && p <= pieces; ++p) same = bounds[p] == f.bounds[p];
     if (!same) {
-      out[i] = lut_march_between_steps(lut_zero(), r, h, mu, mu_s0[i], nus[i], 0.0f, 3.0e38f, source, steps);
+      out[i] = lut_march_between_steps(lut_zero(), f.r, f.h, f.mu, mu_s0[i], nus[i], 0.0f, 3.0e38f, source, f.n);
       continue;
     }
     lit[static_cast<std::size_t>(lit_count)] = i;
@@ -539,8 +579,12 @@ void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* 
   }
   // Each one: lut_sun_node at every node of the used pieces and lut_add_interval between
   // them, in lut_integrate's order, onto lut_zero().
-  lut_fan_sun_parts(nodes.data(), row_pieces, piece_used, n, r, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
-                    tau_end, source, out);
+  lut_fan_sun_parts(f.nodes.data(), f.pieces, f.used, f.n, f.r, lit_count, lit.data(), lit_nu.data(), lit_mu_s0.data(),
+                    f.tau_end, source, out);
+}
+void lut_march_fan(float r, float h, float mu, const float* mu_s0, const float* nus, int count, int source, int steps,
+                   LutScattering* out) {
+  lut_fan_directions(lut_fan_nodes(r, h, mu, steps), mu_s0, nus, count, source, out);
 }
 #endif
 
@@ -754,36 +798,49 @@ float sky_view_space_v(float r, float mu) {
   return 0.5f - sin(asin(1.0f - 2.0f * y) / 3.0f);  // the inverse of 3 v^2 - 2 v^3
 }
 // The texel (i, j)'s value: the march along its direction (from space: from where it enters).
-// Row j's view zenith cosine, and texel i's cosine with the sun in that row.
+// Row j's view zenith cosine, and texel i's cosine with the sun in that row (of n azimuths:
+// sky_view_size.x, or sky_view_multiple_size.x for the multiple table).
 float sky_view_texel_mu(float r, float h, int j) {
   float v = (float(j) + 0.5f) / float(sky_view_size.y);
   return sky_view_from_space(h) ? sky_view_space_mu(r, v) : sky_view_mu(h, v);
 }
-float sky_view_texel_nu(float mu, float mu_s, int i) {
+float sky_view_texel_nu(float mu, float mu_s, int i, int n) {
   const float pi = 3.14159265358979f;
-  float u = float(i) / float(max(sky_view_size.x - 1, 1));
+  float u = float(i) / float(max(n - 1, 1));
   float phi = pi * u * u;
   return clamp_cosine(mu * mu_s + safe_sqrt((1.0f - mu * mu) * (1.0f - mu_s * mu_s)) * cos(phi));
 }
-LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
+// The march of texel (i, j) of n azimuths with the given source.
+LutScattering sky_view_march(float r, float h, float mu_s, int i, int j, int n, int source) {
   bool space = sky_view_from_space(h);
   float mu = sky_view_texel_mu(r, h, j);
-  float nu = sky_view_texel_nu(mu, mu_s, i);
+  float nu = sky_view_texel_nu(mu, mu_s, i, n);
   if (space) {
     AtmosphereRay e = viewer_at_boundary(r, mu, mu_s, nu, -1.0f);
     if (e.misses) return lut_zero();
-    return lut_march(e.r, atmosphere_top_radius_m - atmosphere_bottom_radius_m, e.mu, e.mu_s, nu, -1.0f,
-                     kLutSourceSun);
+    return lut_march(e.r, atmosphere_top_radius_m - atmosphere_bottom_radius_m, e.mu, e.mu_s, nu, -1.0f, source);
   }
-  return lut_march(r, h, mu, mu_s, nu, -1.0f, kLutSourceSun);
+  return lut_march(r, h, mu, mu_s, nu, -1.0f, source);
+}
+// The single-scattering tables' texel (sky_view_rayleigh, sky_view_mie), and the multiple
+// table's (sky_view_multiple: its own azimuths, the same rows). The multiple part changes
+// slowly with the azimuth (the second order's shape is a sum of low Legendre terms), and half
+// of the single tables' azimuths left it as it was (BENCHMARKS.md, "The sky view's multiple
+// table at half the azimuths"), for half of the multiple part's lookups.
+LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
+  return sky_view_march(r, h, mu_s, i, j, sky_view_size.x, kLutSourceSunSingle);
+}
+LutScattering sky_view_multiple_texel(float r, float h, float mu_s, int i, int j) {
+  return sky_view_march(r, h, mu_s, i, j, sky_view_multiple_size.x, kLutSourceSunMultiple);
 }
 #ifdef ORRERY_CPU
 // ---- CPU only: a sky-view row at once ----
-// Row j of the sky view for a viewer at r (altitude h, sun cosine mu_s) into out[0 ..
-// sky_view_size.x): the same values as sky_view_texel(r, h, mu_s, i, j). Its texels' rays
-// share their geometry and differ in the sun: one fan of marches (lut_march_fan).
-void sky_view_row(float r, float h, float mu_s, int j, LutScattering* out) {
-  const int n_az = sky_view_size.x;
+// Row j of the sky view for a viewer at r (altitude h, sun cosine mu_s) into single[0 ..
+// sky_view_size.x) and, where multiple is not null, multiple[0 .. sky_view_multiple_size.x):
+// the same values as sky_view_texel and sky_view_multiple_texel. Their rays share their
+// geometry and differ in the sun: the view nodes once (lut_fan_nodes), then each table's
+// azimuths (lut_fan_directions).
+void sky_view_row(float r, float h, float mu_s, int j, LutScattering* single, LutScattering* multiple) {
   bool space = sky_view_from_space(h);
   float mu = sky_view_texel_mu(r, h, j);
   // The march's ray: from the viewer, or from where it enters the atmosphere (its r, mu
@@ -792,21 +849,30 @@ void sky_view_row(float r, float h, float mu_s, int j, LutScattering* out) {
   if (space) {
     AtmosphereRay e = viewer_at_boundary(r, mu, mu_s, mu_s, -1.0f);
     if (e.misses) {
-      for (int i = 0; i < n_az; ++i) out[i] = lut_zero();
+      for (int i = 0; i < sky_view_size.x; ++i) single[i] = lut_zero();
+      if (multiple)
+        for (int i = 0; i < sky_view_multiple_size.x; ++i) multiple[i] = lut_zero();
       return;
     }
     r0 = e.r;
     mu0 = e.mu;
     h0 = atmosphere_top_radius_m - atmosphere_bottom_radius_m;
   }
-  std::vector<float> nus(static_cast<std::size_t>(n_az)), mu_s0(static_cast<std::size_t>(n_az));
-  for (int i = 0; i < n_az; ++i) {
-    float nu = sky_view_texel_nu(mu, mu_s, i);
-    nus[static_cast<std::size_t>(i)] = nu;
-    // The texel's own sun cosine at the march's start (from space: where its ray enters).
-    mu_s0[static_cast<std::size_t>(i)] = space ? viewer_at_boundary(r, mu, mu_s, nu, -1.0f).mu_s : mu_s;
+  LutFan fan = lut_fan_nodes(r0, h0, mu0, lut_steps);
+  for (int part = 0; part < 2; ++part) {
+    LutScattering* out = part == 0 ? single : multiple;
+    if (!out) continue;
+    const int n_az = part == 0 ? sky_view_size.x : sky_view_multiple_size.x;
+    std::vector<float> nus(static_cast<std::size_t>(n_az)), mu_s0(static_cast<std::size_t>(n_az));
+    for (int i = 0; i < n_az; ++i) {
+      float nu = sky_view_texel_nu(mu, mu_s, i, n_az);
+      nus[static_cast<std::size_t>(i)] = nu;
+      // The texel's own sun cosine at the march's start (from space: where its ray enters).
+      mu_s0[static_cast<std::size_t>(i)] = space ? viewer_at_boundary(r, mu, mu_s, nu, -1.0f).mu_s : mu_s;
+    }
+    lut_fan_directions(fan, mu_s0.data(), nus.data(), n_az, part == 0 ? kLutSourceSunSingle : kLutSourceSunMultiple,
+                       out);
   }
-  lut_march_fan(r0, h0, mu0, mu_s0.data(), nus.data(), n_az, kLutSourceSun, lut_steps, out);
 }
 #endif
 
@@ -826,6 +892,12 @@ vec2 sky_view_uv(float r, float h, float mu, float mu_s, float nu) {
 // Phase-applied radiance of the sky (or of the air in front of the ground) along a view
 // ray from the table's viewer: Rayleigh and Mie with their phase functions, plus the
 // multiple scattering.
+// The multiple table's coordinates from the single tables' (the same row; its own azimuths).
+vec2 sky_view_multiple_uv(vec2 uv) {
+  float n = float(sky_view_size.x);
+  float x = (uv.x - 0.5f / n) / (1.0f - 1.0f / n);  // texel_coord's inverse: sqrt(phi / pi)
+  return vec2(texel_coord(x, sky_view_multiple_size.x), uv.y);
+}
 AtmosphereScattering sky_view_lookup(float r, float h, float mu, float mu_s, float nu) {
   vec2 uv = sky_view_uv(r, h, mu, mu_s, nu);
   AtmosphereScattering s;
@@ -834,7 +906,7 @@ AtmosphereScattering sky_view_lookup(float r, float h, float mu, float mu_s, flo
   return s;
 }
 vec3 sky_view_multiple_lookup(float r, float h, float mu, float mu_s, float nu) {
-  return vec3(textureLod(sky_view_multiple, sky_view_uv(r, h, mu, mu_s, nu), 0.0f));
+  return vec3(textureLod(sky_view_multiple, sky_view_multiple_uv(sky_view_uv(r, h, mu, mu_s, nu)), 0.0f));
 }
 
 // ---- Aerial perspective: depth slices ----

@@ -24,6 +24,8 @@ namespace orrery::atmosphere {
 struct LutSpec {
   int multiple_scattering_s = 32, multiple_scattering_h = 16;  // sun angles x heights
   int sky_view_azimuth = 96, sky_view_zenith = 128;            // zenith even (horizon split)
+  int sky_view_multiple_azimuth = 48;  // the sky view's multiple table: its azimuths (the same
+                                       // rows; the multiple part is smooth in azimuth)
   int steps = 12;            // nodes per monotone piece of a ray (sky view, aerial perspective)
   int space_steps = 20;      // the same for the sky seen from outside the atmosphere (one march
                              // per pixel from where the ray enters, its nodes evenly spaced:
@@ -99,6 +101,7 @@ MultipleScatteringTable build_multiple_scattering_by_march(const AtmosphereParam
 // boundary in the middle); Rayleigh and Mie without phase, and multiple scattering.
 struct SkyViewTable {
   int size_azimuth = 0, size_zenith = 0;
+  int size_azimuth_multiple = 0;  // multiple_rgba's (its rows are the same)
   double r_m = 0.0, altitude_m = 0.0, mu_s = 0.0;  // the altitude in double (near-ground precision)
   std::vector<float> rayleigh_rgba, mie_rgba, multiple_rgba;
 };
