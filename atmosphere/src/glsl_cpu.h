@@ -124,18 +124,37 @@ inline vec4 texture(const sampler3D& s, vec3 uvw) {
   return mix(mix(a0, b0, y.f), mix(a1, b1, y.f), z.f);
 }
 
-// exp for Psi_ms (lut.glsl's lut_psi_exp on the CPU): one routine for four lanes, so that
-// the CPU's sky view (four azimuths at once, atmosphere/src/lut_fan_lanes.h) and a march
-// alone get the same bits; glibc's expf is not to the bit what a vector routine computes.
-// Cody-Waite reduction x = n ln2 + r (|r| <= ln2 / 2; ln2's high part has 9 bits, so n ln2_hi
-// is exact for |n| <= 2^15), e^r by its Taylor series to r^7 (truncation under 6e-9
-// relative), then 2^n as two factors 2^(n/2) 2^(n - n/2), each a normal float for n in
-// [-150, 128]: results below FLT_MIN come out as denormals, above FLT_MAX as inf. NaN stays
-// NaN (the clamp keeps its second operand's NaN). Max error 1.2 ulp (tests/atmosphere).
+// exp for Psi_ms (lut.glsl's exp_psi on the CPU): one routine for four lanes and for one
+// value, so that the CPU's sky view (four azimuths at once, atmosphere/src/lut_fan_lanes.h)
+// and a march alone get the same bits (glibc's expf is not to the bit what a vector routine
+// computes). Cody-Waite reduction x = n ln2 + r (|r| <= ln2 / 2; ln2's high part has 9
+// bits, so n ln2_hi is exact for the |n| <= 150 of the clamp), e^r by its Taylor series to
+// r^7 (truncation under 6e-9 relative), then 2^n as two factors 2^(n/2) 2^(n - n/2), each a
+// normal float for n in [-150, 128]: results below FLT_MIN come out as denormals, above
+// FLT_MAX as inf. NaN stays NaN. tests/atmosphere/test_glsl_cpu.cpp: within 1.5 ulp of the
+// exact value, and the lanes' bits are the scalar routine's.
+inline float exp_psi_scalar(float x) {
+  if (x != x) return x;
+  x = std::min(89.0f, std::max(-104.0f, x));
+  const int n = static_cast<int>(std::nearbyint(x * 1.44269504088896341f));  // nearest, as cvtps2dq
+  const float fn = static_cast<float>(n);
+  const float r = (x - fn * 0.693359375f) - fn * -2.12194440e-4f;
+  float p = 1.0f / 5040.0f;
+  p = p * r + 1.0f / 720.0f;
+  p = p * r + 1.0f / 120.0f;
+  p = p * r + 1.0f / 24.0f;
+  p = p * r + 1.0f / 6.0f;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  const int n1 = n >> 1, n2 = n - n1;  // floor(n / 2), as psrad
+  return (p * std::ldexp(1.0f, n1)) * std::ldexp(1.0f, n2);
+}
 #if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
 [[gnu::always_inline]] inline __m128 exp_ps(__m128 x) {
+  // max(-104, x) keeps x where it is NaN (its second operand), and so does the min.
   x = _mm_min_ps(_mm_set1_ps(89.0f), _mm_max_ps(_mm_set1_ps(-104.0f), x));
-  const __m128i n = _mm_cvtps_epi32(_mm_mul_ps(x, _mm_set1_ps(1.44269504088896341f)));  // nearest
+  const __m128i n = _mm_cvtps_epi32(_mm_mul_ps(x, _mm_set1_ps(1.44269504088896341f)));
   const __m128 fn = _mm_cvtepi32_ps(n);
   const __m128 r = _mm_sub_ps(_mm_sub_ps(x, _mm_mul_ps(fn, _mm_set1_ps(0.693359375f))),
                               _mm_mul_ps(fn, _mm_set1_ps(-2.12194440e-4f)));
@@ -159,25 +178,7 @@ inline vec3 exp_psi(vec3 v) {
   return vec3(f[0], f[1], f[2]);
 }
 #else
-// The same operations one value at a time (the same bits as the lanes').
-inline float exp_psi1(float x) {
-  x = x != x ? x : std::min(89.0f, std::max(-104.0f, x));
-  if (x != x) return x;
-  const int n = static_cast<int>(std::nearbyint(x * 1.44269504088896341f));
-  const float fn = static_cast<float>(n);
-  const float r = (x - fn * 0.693359375f) - fn * -2.12194440e-4f;
-  float p = 1.0f / 5040.0f;
-  p = p * r + 1.0f / 720.0f;
-  p = p * r + 1.0f / 120.0f;
-  p = p * r + 1.0f / 24.0f;
-  p = p * r + 1.0f / 6.0f;
-  p = p * r + 0.5f;
-  p = p * r + 1.0f;
-  p = p * r + 1.0f;
-  const int n1 = n >> 1, n2 = n - n1;
-  return (p * std::ldexp(1.0f, n1)) * std::ldexp(1.0f, n2);
-}
-inline vec3 exp_psi(vec3 v) { return vec3(exp_psi1(v.x), exp_psi1(v.y), exp_psi1(v.z)); }
+inline vec3 exp_psi(vec3 v) { return vec3(exp_psi_scalar(v.x), exp_psi_scalar(v.y), exp_psi_scalar(v.z)); }
 #endif
 
 // textureLod(s, x, 0): the shader samples with an explicit level (the tables have no

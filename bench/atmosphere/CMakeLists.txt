@@ -16,3 +16,8 @@ orrery_warnings(bench_lut_frame)
 add_executable(bench_lut_multiple bench_lut_multiple.cpp)
 target_link_libraries(bench_lut_multiple PRIVATE orrery::atmosphere)
 orrery_warnings(bench_lut_multiple)
+# The sky view's multiple table: its azimuths against the converged method, and its cost
+# (issue 12): bench_sky_view_multiple [--out DIR] [--rows N] [--repeat N]
+add_executable(bench_sky_view_multiple bench_sky_view_multiple.cpp)
+target_link_libraries(bench_sky_view_multiple PRIVATE orrery::atmosphere)
+orrery_warnings(bench_sky_view_multiple)
