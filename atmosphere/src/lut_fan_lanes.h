@@ -41,7 +41,7 @@ struct LaneSun {
 // Four bilinear lookups of a 4-channel table at x coordinates xs (one per lane) and the
 // same y: texture() of glsl_cpu.h per lane (its taps and blend4), returned transposed
 // (out[c] = channel c of the four lanes).
-static void lane_lookup(const sampler2D& s, __m128 xs, const Tap& y, __m128 out[4]) {
+[[gnu::always_inline]] static inline void lane_lookup(const sampler2D& s, __m128 xs, const Tap& y, __m128 out[4]) {
   const __m128 x = _mm_sub_ps(_mm_mul_ps(xs, _mm_set1_ps(float(s.width))), _mm_set1_ps(0.5f));
   // linear_tap's floor: truncation corrected for negative x; a NaN stays a NaN.
   const __m128 t = _mm_cvtepi32_ps(_mm_cvttps_epi32(x));
@@ -65,7 +65,7 @@ static void lane_lookup(const sampler2D& s, __m128 xs, const Tap& y, __m128 out[
 }
 
 // transmittance_to_top_at(a, mu) for four mu (one SunAtRadius).
-void lane_transmittance_to_top(const SunAtRadius& a, __m128 mu, __m128 out[3]) {
+[[gnu::always_inline]] inline void lane_transmittance_to_top(const SunAtRadius& a, __m128 mu, __m128 out[3]) {
   __m128 u_mu;
   if (atmosphere_parameterisation == 0) {
     u_mu = _mm_mul_ps(_mm_set1_ps(0.5f), _mm_add_ps(mu, _mm_set1_ps(1.0f)));
@@ -89,7 +89,7 @@ void lane_transmittance_to_top(const SunAtRadius& a, __m128 mu, __m128 out[3]) {
 }
 
 // transmittance_to_sun_at(a, mu_s) for four mu_s.
-void lane_transmittance_to_sun(const SunAtRadius& a, __m128 mu_s, __m128 out[3]) {
+[[gnu::always_inline]] inline void lane_transmittance_to_sun(const SunAtRadius& a, __m128 mu_s, __m128 out[3]) {
   const __m128 zero = _mm_set1_ps(0.0f);
   if (atmosphere_sun_angular_radius_rad <= 0.0f) {
     const __m128 ground =
@@ -168,33 +168,26 @@ void lane_multiple_scattering(float ms_v, __m128 mu_s, float mu_v, __m128 nu, __
   }
 }
 
-// lut_sun_node for four texels at node v; rms = r * mu_s per lane.
-LaneSun lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu, int source) {
-  LaneSun o;
+// lut_sun_node for four texels at node v into o; rms = r * mu_s per lane. Compiled per
+// source: the parts a source leaves out are neither computed nor copied (left unset; its
+// sums do not read them).
+template <int Source>
+[[gnu::always_inline]] inline void lane_sun_node(const LutViewNode& v, __m128 rms, __m128 nu, LaneSun& o) {
   const __m128 mu_s_t =
       lane_clamp(_mm_div_ps(_mm_add_ps(rms, _mm_mul_ps(_mm_set1_ps(v.t), nu)), _mm_set1_ps(v.r_t)), -1.0f, 1.0f);
-  if (source != kLutSourceSunMultiple) lane_transmittance_to_sun(v.sun_r, mu_s_t, o.sun);
-  else for (int c = 0; c < 3; ++c) o.sun[c] = _mm_set1_ps(0.0f);
-  if (source == kLutSourceSunSingle) {
-    for (int c = 0; c < 3; ++c) o.ms[c] = o.msm[c] = _mm_set1_ps(0.0f);
-  } else if (source == kLutSourceTransfer) {
+  if constexpr (Source != kLutSourceSunMultiple) lane_transmittance_to_sun(v.sun_r, mu_s_t, o.sun);
+  if constexpr (Source == kLutSourceTransfer) {
     for (int c = 0; c < 3; ++c) o.ms[c] = o.msm[c] = _mm_set1_ps(1.0f);
-  } else {
+  } else if constexpr (Source != kLutSourceSunSingle) {
     lane_multiple_scattering(v.ms_v, mu_s_t, v.mu_v, nu, o.ms, o.msm);
   }
-  return o;
 }
-#endif
 
-// The directions index[0 .. count) of a fan whose rays have the shared pieces: each one's sun
-// part at the shared nodes (piece p's n + 1 nodes at nodes[p (n + 1)]), summed per interval
-// as lut_integrate does, into out[index[i]]. nus[i], mu_s0[i]: the direction's cosine with
-// the sun and its sun cosine at the march's start r0.
-void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_used, int n, float r0, int count,
-                       const int* index, const float* nus, const float* mu_s0, vec3 tau_end, int source,
-                       LutScattering* out) {
-#if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
-  const bool with_single = source != kLutSourceSunMultiple, with_multiple = source != kLutSourceSunSingle;
+// lut_fan_sun_parts' four texels at once, for one source.
+template <int Source>
+void lane_fan(const LutViewNode* nodes, int pieces, const bool* piece_used, int n, float r0, int count,
+              const int* index, const float* nus, const float* mu_s0, vec3 tau_end, LutScattering* out) {
+  constexpr bool with_single = Source != kLutSourceSunMultiple, with_multiple = Source != kLutSourceSunSingle;
   for (int g = 0; g < count; g += 4) {
     alignas(16) float nu4[4], rms4[4];
     for (int l = 0; l < 4; ++l) {
@@ -208,26 +201,28 @@ void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_u
     for (int p = 0; p < pieces; ++p) {
       if (!piece_used[p]) continue;
       const LutViewNode* piece = nodes + static_cast<std::size_t>(p) * static_cast<std::size_t>(n + 1);
-      LaneSun prev = lane_sun_node(piece[0], rms, nu, source);
+      LaneSun sun[2];  // node k - 1 and node k, by k's parity: no copy from one to the other
+      lane_sun_node<Source>(piece[0], rms, nu, sun[0]);
       for (int k = 1; k <= n; ++k) {
         const LutViewNode& v = piece[k];
-        LaneSun sn = lane_sun_node(v, rms, nu, source);
+        const LaneSun& prev = sun[(k - 1) & 1];
+        LaneSun& sn = sun[k & 1];
+        lane_sun_node<Source>(v, rms, nu, sn);
         // lut_add_interval (the parts the source has): mix(a, b, t) = a (1 - t) + b t per channel.
         for (int c = 0; c < 3; ++c) {
           const __m128 rc = _mm_set1_ps(v.ray_c[c]), rc1 = _mm_set1_ps(1.0f - v.ray_c[c]);
           const __m128 mc = _mm_set1_ps(v.mie_c[c]), mc1 = _mm_set1_ps(1.0f - v.mie_c[c]);
           const __m128 rw = _mm_set1_ps(v.ray_w[c]), mw = _mm_set1_ps(v.mie_w[c]);
-          if (with_single) {
+          if constexpr (with_single) {
             ar[c] = _mm_add_ps(ar[c], _mm_mul_ps(rw, _mm_add_ps(_mm_mul_ps(prev.sun[c], rc1), _mm_mul_ps(sn.sun[c], rc))));
             am[c] = _mm_add_ps(am[c], _mm_mul_ps(mw, _mm_add_ps(_mm_mul_ps(prev.sun[c], mc1), _mm_mul_ps(sn.sun[c], mc))));
           }
-          if (with_multiple) {
+          if constexpr (with_multiple) {
             const __m128 pr = _mm_mul_ps(rw, _mm_add_ps(_mm_mul_ps(prev.ms[c], rc1), _mm_mul_ps(sn.ms[c], rc)));
             const __m128 pm = _mm_mul_ps(mw, _mm_add_ps(_mm_mul_ps(prev.msm[c], mc1), _mm_mul_ps(sn.msm[c], mc)));
             ams[c] = _mm_add_ps(ams[c], _mm_add_ps(pr, pm));
           }
         }
-        prev = sn;
       }
     }
     for (int l = 0; l < 4 && g + l < count; ++l) {
@@ -237,6 +232,23 @@ void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_u
       o.multiple = vec3(lane(ams[0], l), lane(ams[1], l), lane(ams[2], l));
       o.optical_depth = tau_end;
     }
+  }
+}
+#endif
+
+// The directions index[0 .. count) of a fan whose rays have the shared pieces: each one's sun
+// part at the shared nodes (piece p's n + 1 nodes at nodes[p (n + 1)]), summed per interval
+// as lut_integrate does, into out[index[i]]. nus[i], mu_s0[i]: the direction's cosine with
+// the sun and its sun cosine at the march's start r0.
+void lut_fan_sun_parts(const LutViewNode* nodes, int pieces, const bool* piece_used, int n, float r0, int count,
+                       const int* index, const float* nus, const float* mu_s0, vec3 tau_end, int source,
+                       LutScattering* out) {
+#if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
+  switch (source) {
+    case kLutSourceTransfer: lane_fan<kLutSourceTransfer>(nodes, pieces, piece_used, n, r0, count, index, nus, mu_s0, tau_end, out); break;
+    case kLutSourceSunSingle: lane_fan<kLutSourceSunSingle>(nodes, pieces, piece_used, n, r0, count, index, nus, mu_s0, tau_end, out); break;
+    case kLutSourceSunMultiple: lane_fan<kLutSourceSunMultiple>(nodes, pieces, piece_used, n, r0, count, index, nus, mu_s0, tau_end, out); break;
+    default: lane_fan<kLutSourceSun>(nodes, pieces, piece_used, n, r0, count, index, nus, mu_s0, tau_end, out); break;
   }
 #else
   for (int i = 0; i < count; ++i) {
