@@ -15,6 +15,8 @@ echo "== every atmosphere method per class of views, and multiple scattering aga
 echo "== the multiple part alone against the Monte Carlo: the second order's shape, and Hillaire's isotropic closure =="
 "$build/bench/atmosphere/bench_lut_multiple" --samples 40000 --rows 8 | tee "$out/lut_multiple.txt"
 "$build/bench/atmosphere/bench_lut_multiple" --samples 40000 --rows 8 --isotropic | tee "$out/lut_multiple_isotropic.txt"
+echo "== the sky view's multiple table: its azimuths against the converged method, and their cost =="
+"$build/bench/atmosphere/bench_sky_view_multiple" --out "$out/sky_view_multiple" --repeat 9
 echo "== the limb's sky from just outside the atmosphere (the space sky-view table) against the reference =="
 bench/atmosphere/limb_rows.py "$build/apps/orrery/orrery" | tee "$out/limb_rows.md"
 echo "== terrain LOD =="

@@ -1,0 +1,9 @@
+set terminal pngcairo size 1200,700
+set output 'bench/atmosphere/results/lut_accuracy.png'
+set logscale y
+set grid
+set key outside below
+set ylabel 'median relative error (%)'
+set title 'Single scattering against the exact reference, per class of views (earth)'
+set xtics ('daylight in-plane' 0, 'daylight off-plane' 1, 'low sun in-plane' 2, 'low sun off-plane' 3, 'twilight in-plane' 4, 'twilight off-plane' 5, 'terrain daylight' 6, 'terrain low sun' 7) rotate by -20
+plot 'bench/atmosphere/results/lut_accuracy.dat' index 0 using 1:2 with linespoints title 'table paper 32^3 (build 54 ms, frame 0.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 1 using 1:2 with linespoints title 'table paper 64^3 (build 133 ms, frame 0.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 2 using 1:2 with linespoints title 'table paper 128^3 (build 833 ms, frame 0.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 3 using 1:2 with linespoints title 'table improved 32^3 (build 71 ms, frame 0.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 4 using 1:2 with linespoints title 'table improved 64^3 (build 191 ms, frame 0.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 5 using 1:2 with linespoints title 'table improved 128^3 (build 1115 ms, frame 0.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 6 using 1:2 with linespoints title 'lut single 48x64, 6 steps (build 19 ms, frame 1.0 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 7 using 1:2 with linespoints title 'lut single 96x128, 8 steps (build 19 ms, frame 3.4 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 8 using 1:2 with linespoints title 'lut single 96x128, 12 steps (build 21 ms, frame 7.2 ms)', 'bench/atmosphere/results/lut_accuracy.dat' index 9 using 1:2 with linespoints title 'lut single 192x256, 16 steps (build 23 ms, frame 18.4 ms)'
