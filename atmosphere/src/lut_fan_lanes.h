@@ -1,18 +1,19 @@
 // Included inside glsl::LutShader (lut.cpp), after the shaders: the sun part of a fan of
-// marches four directions at once (SSE2). lut.glsl's lut_march_fan computes the view nodes
+// marches four directions at once (SSE2). lut.glsl's lut_fan_nodes computes the view nodes
 // its directions share once (a sky-view row's azimuths, a multiple-scattering texel's); for
-// the directions whose ray has the shared pieces, what is left per node is lut_sun_node (the
-// sun's transmittance and, for the sun as source, Psi_ms) and lut_add_interval. This file
-// does exactly those operations, lane by lane, in the order lut.glsl does them, so every
-// value is the same to the bit (Lut.SkyViewRowsAreTheTexelsMarches and
-// Lut.MultipleScatteringFansAreTheMarches hold the tables equal to each direction marched
-// alone by lut.glsl's own functions). The lookups' fetches and the exponentials stay
-// scalar; the rest runs on four lanes. If you change lut_sun_node, transmittance_to_sun_at,
-// multiple_scattering_toward_at or lut_add_interval, change this too (the tests fail until
-// you do). Without SSE2 (or with ORRERY_NO_SIMD defined) the scalar loop of lut.glsl's
-// functions runs instead.
+// the directions whose ray has the shared pieces (lut_fan_directions), what is left per node
+// is lut_sun_node (the sun's transmittance and, for the sun as source, Psi_ms; the parts the
+// source has) and lut_add_interval. This file does exactly those operations, lane by lane,
+// in the order lut.glsl does them, so every value is the same to the bit
+// (Lut.SkyViewRowsAreTheTexelsMarches and Lut.MultipleScatteringFansAreTheMarches hold the
+// tables equal to each direction marched alone by lut.glsl's own functions). The fetches
+// stay scalar; the rest runs on four lanes, Psi_ms's exponential too (exp_ps, the routine
+// of lut.glsl's exp_psi on the CPU). The lanes are compiled per source (lane_fan<Source>).
+// If you change lut_sun_node, transmittance_to_sun_at, multiple_scattering_toward_at or
+// lut_add_interval, change this too (the tests fail until you do). Without SSE2 (or with
+// ORRERY_NO_SIMD defined) the scalar loop of lut.glsl's functions runs instead.
 // (BENCHMARKS.md, "The CPU sky view: what a node owes to its radius once, the sun part four
-// azimuths at once".)
+// azimuths at once", and "The sky view's multiple table at half the azimuths".)
 
 #if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
 // glm's min, max and clamp (the shaders' on the CPU): max(x, y) = x < y ? y : x, which is
