@@ -39,6 +39,7 @@ TEST(Lut, TablesAreTheSameBytesForAnyThreadCount) {
   LutSpec spec;
   spec.multiple_scattering_s = spec.multiple_scattering_h = 16;
   spec.sky_view_azimuth = 24;
+  spec.sky_view_multiple_azimuth = 12;
   spec.sky_view_zenith = 32;
   std::vector<std::vector<float>> ms, sky;
   for (unsigned threads : {1u, 2u, 8u}) {
@@ -61,6 +62,7 @@ TEST(Lut, SkyViewRowsAreTheTexelsMarches) {
     LutSpec spec;
     spec.multiple_scattering_s = spec.multiple_scattering_h = 16;
     spec.sky_view_azimuth = 24;
+    spec.sky_view_multiple_azimuth = 10;  // its own width, with a short last group of lanes
     spec.sky_view_zenith = 32;
     LutEvaluator lut(p, spec);
     const double rb = p.bottom_radius_m;
@@ -72,6 +74,8 @@ TEST(Lut, SkyViewRowsAreTheTexelsMarches) {
           EXPECT_TRUE(same_bytes(a.rayleigh_rgba, b.rayleigh_rgba));
           EXPECT_TRUE(same_bytes(a.mie_rgba, b.mie_rgba));
           EXPECT_TRUE(same_bytes(a.multiple_rgba, b.multiple_rgba));
+          EXPECT_EQ(a.size_azimuth_multiple, 10);
+          EXPECT_EQ(a.multiple_rgba.size(), std::size_t(10 * 32 * 4));
         }
   }
 }
@@ -221,6 +225,11 @@ TEST(Lut, BadSpecIsAClearError) {
   spec = LutSpec{};
   spec.steps = 1;
   EXPECT_NE(lut_spec_error(spec)->find("lut.steps = 1 is outside [2, 1024]"), std::string::npos);
+  spec = LutSpec{};
+  spec.sky_view_multiple_azimuth = 1;
+  ASSERT_TRUE(lut_spec_error(spec).has_value());
+  EXPECT_NE(lut_spec_error(spec)->find("lut.sky_view_multiple_azimuth = 1 is outside [2, 4096]"), std::string::npos);
+  EXPECT_THROW(LutEvaluator(preset("earth"), spec), Error);
 }
 
 // The multiple-scattering table is rebuilt only when what it depends on changes.
