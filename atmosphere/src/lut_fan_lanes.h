@@ -13,7 +13,7 @@
 // lut_add_interval, change this too (the tests fail until you do). Without SSE2 (or with
 // ORRERY_NO_SIMD defined) the scalar loop of lut.glsl's functions runs instead.
 // (BENCHMARKS.md, "The CPU sky view: what a node owes to its radius once, the sun part four
-// azimuths at once", and "The sky view's multiple table at half the azimuths".)
+// azimuths at once", and "The sky view's multiple table at its own azimuths".)
 
 #if defined(__SSE2__) && !defined(ORRERY_NO_SIMD)
 // glm's min, max and clamp (the shaders' on the CPU): max(x, y) = x < y ? y : x, which is

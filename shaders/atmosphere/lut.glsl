@@ -824,9 +824,10 @@ LutScattering sky_view_march(float r, float h, float mu_s, int i, int j, int n, 
 }
 // The single-scattering tables' texel (sky_view_rayleigh, sky_view_mie), and the multiple
 // table's (sky_view_multiple: its own azimuths, the same rows). The multiple part changes
-// slowly with the azimuth (the second order's shape is a sum of low Legendre terms), and half
-// of the single tables' azimuths left it as it was (BENCHMARKS.md, "The sky view's multiple
-// table at half the azimuths"), for half of the multiple part's lookups.
+// slowly with the azimuth (the second order's shape is a sum of low Legendre terms): at half
+// of the single tables' azimuths it was as it was, at a quarter (the default, 24 of 96) it
+// moves by a tenth of a point of median or less, for a quarter of the multiple part's
+// lookups (BENCHMARKS.md, "The sky view's multiple table at its own azimuths").
 LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
   return sky_view_march(r, h, mu_s, i, j, sky_view_size.x, kLutSourceSunSingle);
 }

@@ -24,8 +24,9 @@ namespace orrery::atmosphere {
 struct LutSpec {
   int multiple_scattering_s = 32, multiple_scattering_h = 16;  // sun angles x heights
   int sky_view_azimuth = 96, sky_view_zenith = 128;            // zenith even (horizon split)
-  int sky_view_multiple_azimuth = 48;  // the sky view's multiple table: its azimuths (the same
-                                       // rows; the multiple part is smooth in azimuth)
+  int sky_view_multiple_azimuth = 24;  // the sky view's multiple table: its azimuths (the same
+                                       // rows; the multiple part is smooth in azimuth: 24 is
+                                       // the knee of bench_sky_view_multiple, BENCHMARKS.md)
   int steps = 12;            // nodes per monotone piece of a ray (sky view, aerial perspective)
   int space_steps = 20;      // the same for the sky seen from outside the atmosphere (one march
                              // per pixel from where the ray enters, its nodes evenly spaced:
