@@ -81,7 +81,13 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  fs::create_directories(out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) {
+    std::fprintf(stderr, "bench_sky_view_multiple: cannot create the output folder %s (%s)\n", out.string().c_str(),
+                 ec ? ec.message().c_str() : "not a folder");
+    return 1;
+  }
   const std::vector<int> widths = {12, 24, 48, 96};
   std::string md =
       "| planet | class | multiple azimuths | sky view ms (one core, with multiple scattering) | multiple part: "

@@ -77,7 +77,7 @@ int LutGpu::sync(const atmosphere::TableSet& tables) {
 
 bool LutGpu::update_sky_view(const gl::Program& single, const gl::Program& multiple, double r_m, double altitude_m,
                              double mu_s, int steps) {
-  if (sky_tables_key_ == ms_key_ && r_m == sky_r_ && mu_s == sky_mu_s_ && sky_shape_ == shape_) return false;
+  if (sky_view_current(r_m, mu_s)) return false;
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glBindVertexArray(vao_.id());

@@ -48,6 +48,11 @@ class LutGpu {
   // (the multiple table, LutSpec::sky_view_multiple_azimuth wide).
   bool update_sky_view(const gl::Program& single, const gl::Program& multiple, double r_m, double altitude_m,
                        double mu_s, int steps);
+  // Whether the sky-view table is current for that viewer and sun (update_sky_view would
+  // draw nothing): the caller need not bind its programs.
+  bool sky_view_current(double r_m, double mu_s) const {
+    return sky_tables_key_ == ms_key_ && r_m == sky_r_ && mu_s == sky_mu_s_ && sky_shape_ == shape_;
+  }
   // Renders the aerial-perspective volume for view v (every slice: the march from the viewer
   // along each froxel's centre ray to the slice's distance), unless it is current; returns
   // true when it rendered. The program is aerial_perspective.frag.

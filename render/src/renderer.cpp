@@ -656,14 +656,19 @@ struct Renderer::Impl {
     auto t0 = clock_type::now();
     double r_view = std::max(r_cam, atmo.bottom_radius_m);
     double mu_s = glm::dot(cam_rel_planet / r_cam, sun_dir);
-    const gl::Program& sv = program("fullscreen.vert", "sky_view.frag");
-    const gl::Program& sv_multiple = program("fullscreen.vert", "sky_view.frag", "#define SKY_VIEW_MULTIPLE 1\n");
-    for (const gl::Program* p : {&sv, &sv_multiple}) {
-      glUseProgram(p->id());
-      bind_tables(*p);
+    // Its two programs are looked up and bound only when the table is redrawn.
+    bool drawn = false;
+    if (!lut_gpu.sky_view_current(r_view, mu_s)) {
+      const gl::Program& sv = program("fullscreen.vert", "sky_view.frag");
+      const gl::Program& sv_multiple = program("fullscreen.vert", "sky_view.frag", "#define SKY_VIEW_MULTIPLE 1\n");
+      for (const gl::Program* p : {&sv, &sv_multiple}) {
+        glUseProgram(p->id());
+        bind_tables(*p);
+      }
+      drawn = lut_gpu.update_sky_view(sv, sv_multiple, r_view, std::max(camera_altitude, 0.0), mu_s,
+                                      from_space ? options.lut.space_steps : options.lut.steps);
     }
-    if (lut_gpu.update_sky_view(sv, sv_multiple, r_view, std::max(camera_altitude, 0.0), mu_s,
-                                from_space ? options.lut.space_steps : options.lut.steps)) {
+    if (drawn) {
       stats.add("render.sky_view_updates");
       stats.passes_run.push_back("sky_view");
       stats.pass_reasons["sky_view"] = "drawn: the viewer's altitude, the sun or the tables changed";
