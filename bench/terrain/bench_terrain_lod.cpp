@@ -16,6 +16,13 @@
 #include <string>
 #include <vector>
 
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>  // BENCH_COLLECT_FROM: profile the steady frames alone
+#define ORRERY_BENCH_TOGGLE_COLLECT() CALLGRIND_TOGGLE_COLLECT
+#else
+#define ORRERY_BENCH_TOGGLE_COLLECT() ((void)0)
+#endif
+
 #include "orrery/core/data_path.h"
 #include "orrery/core/geo.h"
 #include "orrery/terrain/planet_terrain.h"
@@ -117,6 +124,9 @@ int main(int argc, char** argv) {
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   }
   const char* only = std::getenv("BENCH_SEGMENT");  // 0..4: run that segment alone (profiling)
+  // Under `valgrind --tool=callgrind --collect-atstart=no`: collect from this frame of each
+  // segment on (the updates of the steady frames, without the load and the cold start).
+  const int collect_from = std::getenv("BENCH_COLLECT_FROM") ? std::atoi(std::getenv("BENCH_COLLECT_FROM")) : -1;
   for (std::size_t si = 0; si < path.size(); ++si) {
     if (only && std::atoi(only) != static_cast<int>(si)) continue;
     const Segment& seg = path[si];
@@ -137,14 +147,18 @@ int main(int argc, char** argv) {
       LodCamera cam;
       cam.position_m = pos;
       cam.orientation = geo::look_rotation(fwd, glm::normalize(pos));
+      if (f == collect_from) ORRERY_BENCH_TOGGLE_COLLECT();
       const LodStats& st = gpu_path ? tree.update(cam, list) : tree.update(cam, mesh);
       double up_ms = 0, bytes = 0;
       if (gpu_path) {  // what TerrainDrawListGpu::sync uploads, as a memcpy
         const double u0 = thread_ms();
-        bytes = static_cast<double>(list.instances.size() * sizeof(TerrainInstance) + list.dirty.size() * sizeof(TerrainBlock));
+        bytes = static_cast<double>(list.instance_count() * sizeof(TerrainInstance) + list.dirty.size() * sizeof(TerrainBlock));
         if (staging.size() < bytes) staging.resize(static_cast<std::size_t>(bytes * 1.5));
-        std::memcpy(staging.data(), list.instances.data(), list.instances.size() * sizeof(TerrainInstance));
-        std::size_t off = list.instances.size() * sizeof(TerrainInstance);
+        std::size_t off = 0;
+        for (int v = 0; v < 16; ++v) {  // one variant after the other, as the GPU copy
+          std::memcpy(staging.data() + off, list.instances_by_variant[v].data(), list.variant_count(v) * sizeof(TerrainInstance));
+          off += list.variant_count(v) * sizeof(TerrainInstance);
+        }
         for (std::uint32_t d : list.dirty) {
           std::memcpy(staging.data() + off, &list.blocks[d], sizeof(TerrainBlock));
           off += sizeof(TerrainBlock);
@@ -183,6 +197,7 @@ int main(int argc, char** argv) {
                     (long long)st.tiles_visible, (long long)st.tiles_culled, (long long)st.vertices_computed,
                     (long long)st.nodes_created, (long long)st.heights_computed, st.select_cpu_ms, st.mesh_cpu_ms);
     }
+    if (collect_from >= 0 && collect_from < frames) ORRERY_BENCH_TOGGLE_COLLECT();
     const double n = frames - 1;
     if (gpu_path) {
       std::printf("| %s | %d | %.3f | %.3f / %.3f | %.3f | %.3f | %.3f | %.0f / %.0f | %.0f / %.0f | %.0f / %.0f | %.0f | %.3f | %d | %.1f |\n",

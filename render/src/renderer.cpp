@@ -522,7 +522,7 @@ struct Renderer::Impl {
     glCullFace(GL_BACK);
     std::string geometry;
     const bool terrain_sphere = terrain_list && terrain_list->sphere_mode && !terrain_list->sphere.patches.empty();
-    const bool terrain_nodes = terrain_list && !terrain_list->sphere_mode && !terrain_list->instances.empty();
+    const bool terrain_nodes = terrain_list && !terrain_list->sphere_mode && terrain_list->instance_count() > 0;
     if (terrain_sphere || terrain_nodes) {
       // The terrain system's draw list (Röttger LOD, culled): far away its tessellated
       // sphere, else the leaves, geomorphed in the vertex shader. Uploading what changed

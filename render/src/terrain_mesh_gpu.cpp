@@ -102,15 +102,16 @@ std::size_t TerrainDrawListGpu::sync(const terrain::TerrainDrawList& list) {
       for (std::size_t s = 0; s < n; ++s)
         if (list.block_revision[s] > revision_) upload_range(s, 1);
     }
-    const std::size_t ni = list.instances.size();
+    using I = terrain::TerrainInstance;
+    const std::size_t ni = list.instance_count();
     if (ni > instance_capacity_) instance_capacity_ = std::max<std::size_t>(ni + ni / 2, 1024);
     // Orphaned each frame (the driver may still read last frame's).
-    glNamedBufferData(instances_.id(), static_cast<GLsizeiptr>(instance_capacity_ * sizeof(terrain::TerrainInstance)),
-                      nullptr, GL_STREAM_DRAW);
-    if (ni)
-      glNamedBufferSubData(instances_.id(), 0, static_cast<GLsizeiptr>(ni * sizeof(terrain::TerrainInstance)),
-                           list.instances.data());
-    bytes += ni * sizeof(terrain::TerrainInstance);
+    glNamedBufferData(instances_.id(), static_cast<GLsizeiptr>(instance_capacity_ * sizeof(I)), nullptr, GL_STREAM_DRAW);
+    for (int v = 0; v < 16; ++v)  // one variant after the other, variant v from variant_first[v]
+      if (const std::uint32_t c = list.variant_count(v))
+        glNamedBufferSubData(instances_.id(), static_cast<GLintptr>(list.variant_first[v] * sizeof(I)),
+                             static_cast<GLsizeiptr>(c * sizeof(I)), list.instances_by_variant[v].data());
+    bytes += ni * sizeof(I);
     revision_ = list.revision;
     synced_ = true;
   }

@@ -38,12 +38,12 @@ void expand_draw_list(const TerrainDrawList& list, TerrainMesh& out) {
     const std::vector<std::uint32_t> fan = fan_indices(variant);
     bool used[kFanSlots] = {};
     for (std::uint32_t s : fan) used[s] = true;
-    for (std::uint32_t n = list.variant_first[variant]; n < list.variant_first[variant + 1]; ++n) {
-      const TerrainInstance& in = list.instances[n];
+    for (std::uint32_t n = 0; n < list.variant_count(variant); ++n) {
+      const TerrainInstance& in = list.instance(variant, n);
       const auto slot = static_cast<std::uint32_t>(in.origin_rel.w);
       const TerrainBlock& b = list.blocks[slot];
       TerrainPatch p;
-      p.origin_m = list.instance_origins_m[n];
+      p.origin_m = list.block_origins_m[slot];
       p.first_vertex = static_cast<std::uint32_t>(out.vertices.size());
       p.first_index = static_cast<std::uint32_t>(out.indices.size());
       std::uint32_t local[kFanSlots] = {};

@@ -14,6 +14,7 @@ void TerrainLod::Impl::reset_blocks(TerrainDrawList& l) {
   l.blocks.clear();
   l.block_ids.clear();
   l.block_revision.clear();
+  l.block_origins_m.clear();
   l.blocks_reset_revision = l.revision + 1;  // the revision this update gives the list
   bound_list = &l;
   // The caches at their size from the start, and the vertex cache smaller (the blocks keep
@@ -27,6 +28,7 @@ void TerrainLod::Impl::reset_blocks(TerrainDrawList& l) {
   l.blocks.reserve(max_blocks);
   l.block_ids.reserve(max_blocks);
   l.block_revision.reserve(max_blocks);
+  l.block_origins_m.reserve(max_blocks);
 }
 
 void TerrainLod::Impl::sweep_blocks() {
@@ -50,6 +52,7 @@ std::uint32_t TerrainLod::Impl::new_slot() {
   list->blocks.emplace_back();
   list->block_ids.emplace_back();
   list->block_revision.push_back(0);
+  list->block_origins_m.emplace_back(0.0);
   return static_cast<std::uint32_t>(block_cpu.size() - 1);
 }
 
@@ -78,6 +81,7 @@ void TerrainLod::Impl::build_block(std::uint32_t slot, int tile, int k, std::int
   }
   for (auto& n : g.normal_map) n = glm::vec4(0.0f);  // w = 0: no map (yet)
   block_cpu[slot] = b;
+  list->block_origins_m[slot] = origin;
   ++self.stats_.blocks_built;
   mark_dirty(slot);
 }
@@ -300,7 +304,6 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   in.centre_coarse = glm::vec4(glm::vec3(cc - o), static_cast<float>(mc));
   in.centre_coarse_normal = glm::vec4(ccn, 0.0f);
   in.edge_morph = glm::vec4(me[0], me[1], me[2], me[3]);
-  origins_by_variant[variant].next() = o;
   // Triangles: the fan's, less those collapsed at a pole (drawn with zero area).
   const VertexRef* ring[8];
   const int nring = fan_ring(corner, M, has, ring);
@@ -319,26 +322,21 @@ const LodStats& TerrainLod::update(const LodCamera& cam, TerrainDrawList& list) 
   m.walk_prev.swap(m.walk_cur);
   m.walk_cur.clear();
   m.walk_at = 0;
-  for (int v = 0; v < 16; ++v) {
-    m.by_variant[v].clear();
-    m.origins_by_variant[v].clear();
-  }
+  for (int v = 0; v < 16; ++v) m.by_variant[v].clear();
   // The list's instances stay last frame's until this update has finished.
   run(cam, list.sphere, &list);
-  list.instances.clear();
-  list.instance_origins_m.clear();
   list.sphere_mode = list.sphere.sphere_mode;
   list.ocean = list.sphere.ocean;
   list.radius_m = list.sphere.radius_m;
   list.eye_m = cam.position_m;
+  // The walk's storage becomes the list's, and the list's last one the walk's next: no copy.
   std::uint32_t n = 0, draws = 0;
   for (int v = 0; v < 16; ++v) {
     list.variant_first[v] = n;
     n += static_cast<std::uint32_t>(m.by_variant[v].size());
     draws += !m.by_variant[v].empty();
-    list.instances.insert(list.instances.end(), m.by_variant[v].begin(), m.by_variant[v].end());
-    list.instance_origins_m.insert(list.instance_origins_m.end(), m.origins_by_variant[v].begin(),
-                                   m.origins_by_variant[v].end());
+    m.by_variant[v].items.swap(list.instances_by_variant[v]);
+    m.by_variant[v].clear();
   }
   list.variant_first[16] = n;
   if (list.sphere_mode) {

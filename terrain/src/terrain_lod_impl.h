@@ -619,8 +619,7 @@ struct TerrainLod::Impl {
   static constexpr std::size_t kWalkAhead = 48;  // nodes (12: -5 %, 48: -8 %, 96: the same as 48)
   std::vector<std::uint32_t> walk_prev, walk_cur;  // (pool index, block slot) pairs, flattened
   std::size_t walk_at = 0;
-  Reused<TerrainInstance> by_variant[16];
-  Reused<glm::dvec3> origins_by_variant[16];
+  Reused<TerrainInstance> by_variant[16];  // swapped with the list's at the end of an update
 
   void reset_blocks(TerrainDrawList& l);
   // Frees the slots neither this frame nor the last one used; nodes that still name one

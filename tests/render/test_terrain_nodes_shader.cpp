@@ -90,13 +90,14 @@ TEST(TerrainNodesShader, GpuMorphEqualsTheCpuCopy) {
     tree.update(cam, list);
     terrain::expand_draw_list(list, cpu);
     ASSERT_FALSE(list.sphere_mode);
-    ASSERT_GT(list.instances.size(), 100u);
+    const std::vector<terrain::TerrainInstance> instances = terrain::flat_instances(list);
+    ASSERT_GT(instances.size(), 100u);
     for (const auto& v : cpu.vertices) morphing += v.morph > 0.0f && v.morph < 1.0f;
 
     GLuint buf[4];
     glCreateBuffers(4, buf);  // instances, blocks, fan indices, feedback
-    glNamedBufferData(buf[0], static_cast<GLsizeiptr>(list.instances.size() * sizeof(terrain::TerrainInstance)),
-                      list.instances.data(), GL_STATIC_DRAW);
+    glNamedBufferData(buf[0], static_cast<GLsizeiptr>(instances.size() * sizeof(terrain::TerrainInstance)),
+                      instances.data(), GL_STATIC_DRAW);
     glNamedBufferData(buf[1], static_cast<GLsizeiptr>(list.blocks.size() * sizeof(terrain::TerrainBlock)),
                       list.blocks.data(), GL_STATIC_DRAW);
     GLuint vao;
@@ -133,7 +134,7 @@ TEST(TerrainNodesShader, GpuMorphEqualsTheCpuCopy) {
         std::uint32_t local[terrain::kFanSlots] = {}, next = 0;
         for (int s = 0; s < terrain::kFanSlots; ++s)
           if (used[s]) local[s] = next++;
-        const glm::vec3 origin_rel(list.instances[n].origin_rel);
+        const glm::vec3 origin_rel(instances[n].origin_rel);
         for (std::size_t k = 0; k < fan.size(); ++k) {
           const float* g = &out[((n - first) * fan.size() + k) * 6];
           const terrain::TerrainVertex& v = cpu.vertices[p.first_vertex + local[fan[k]]];

@@ -186,7 +186,7 @@ TEST(TerrainDrawList, BlocksAreBuiltOnceAndKept) {
   const LodStats first = tree.update(cam, list);
   EXPECT_GT(first.blocks_built, 1000);
   EXPECT_EQ(list.dirty.size(), list.blocks.size());
-  EXPECT_EQ(list.instances.size(), static_cast<std::size_t>(first.leaves));
+  EXPECT_EQ(list.instance_count(), static_cast<std::uint32_t>(first.leaves));
   const LodStats same = tree.update(cam, list);
   EXPECT_EQ(same.blocks_built, 0);
   EXPECT_TRUE(list.dirty.empty());
@@ -197,7 +197,7 @@ TEST(TerrainDrawList, BlocksAreBuiltOnceAndKept) {
   std::printf("first %lld blocks for %lld leaves; same view 0; 5 m up %lld new blocks (%zu dirty slots incl. normal maps)\n",
               (long long)first.blocks_built, (long long)first.leaves, (long long)step.blocks_built, list.dirty.size());
   // Every instance refers to a live block whose centre is where the instance says.
-  for (const auto& in : list.instances) ASSERT_LT(static_cast<std::size_t>(in.origin_rel.w), list.blocks.size());
+  for (const auto& in : flat_instances(list)) ASSERT_LT(static_cast<std::size_t>(in.origin_rel.w), list.blocks.size());
 }
 
 // An update the host stops (set_keep_going) throws between tiles; the next one finishes.
@@ -223,7 +223,7 @@ TEST(TerrainDrawList, AStoppedUpdateLosesNoBlock) {
   tree.update(cam, list);
   consume();
   std::size_t missing = 0;
-  for (const auto& in : list.instances) missing += !uploaded[static_cast<std::size_t>(in.origin_rel.w)];
+  for (const auto& in : flat_instances(list)) missing += !uploaded[static_cast<std::size_t>(in.origin_rel.w)];
   EXPECT_EQ(missing, 0u) << "instances whose block never reached the GPU copy";
   TerrainMesh gpu, cpu;
   expand_draw_list(list, gpu);

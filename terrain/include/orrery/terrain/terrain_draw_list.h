@@ -68,9 +68,16 @@ struct TerrainDrawList {
   // A consumer that saw the previous revision uploads `dirty`; one further behind uploads
   // the slots whose block_revision is newer than what it has.
   std::uint64_t blocks_reset_revision = 0;
-  std::vector<TerrainInstance> instances;
-  std::vector<glm::dvec3> instance_origins_m;  // per instance: its node origin (planet frame, exact)
-  std::array<std::uint32_t, 17> variant_first{};  // instances of variant v: [first[v], first[v + 1])
+  // The frame's instances by fan variant: variant v's are instances_by_variant[v][0, count),
+  // count = variant_first[v + 1] - variant_first[v]. A vector may be longer than its count
+  // (the storage is the update's own, handed over without a copy and kept across frames);
+  // the tail is stale. The GPU copy lays them out one variant after the other, variant v
+  // from variant_first[v].
+  std::array<std::vector<TerrainInstance>, 16> instances_by_variant;
+  std::array<std::uint32_t, 17> variant_first{};  // the GPU copy's: variant v at [first[v], first[v + 1])
+  std::uint32_t variant_count(int v) const { return variant_first[v + 1] - variant_first[v]; }
+  std::uint32_t instance_count() const { return variant_first[16]; }
+  const TerrainInstance& instance(int variant, std::uint32_t i) const { return instances_by_variant[variant][i]; }
   std::uint64_t triangles = 0;          // drawn triangles (the fans'; collapsed pole ones excluded)
   glm::dvec3 eye_m{0.0};                // the camera the origins are relative to (planet frame)
   // Far away (sphere_mode) the terrain is the tessellated sphere, drawn from `sphere`.
@@ -81,7 +88,20 @@ struct TerrainDrawList {
   std::uint64_t revision = 0;           // bumped by every update
   // Per block slot, the lattice ids of its nine vertices (tests and expand_draw_list).
   std::vector<std::array<std::uint64_t, kFanSlots>> block_ids;
+  // Per block slot, its node origin (planet frame, exact; the instances' origin_rel is it
+  // less eye_m, in float).
+  std::vector<glm::dvec3> block_origins_m;
 };
+
+// The instances as the GPU copy lays them out (variant v from variant_first[v]), copied:
+// for tests and tools, not the frame.
+inline std::vector<TerrainInstance> flat_instances(const TerrainDrawList& list) {
+  std::vector<TerrainInstance> all;
+  all.reserve(list.instance_count());
+  for (int v = 0; v < 16; ++v)
+    all.insert(all.end(), list.instances_by_variant[v].begin(), list.instances_by_variant[v].begin() + list.variant_count(v));
+  return all;
+}
 
 // The mesh the GPU draws, on the CPU: each instance through the vertex shader's morph
 // (the same source, compiled as C++), one patch per instance with its origin at the
