@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench_help.h"
 #include "orrery/atmosphere/evaluator.h"
 #include "orrery/atmosphere/reference.h"
 #include "orrery/atmosphere/tables.h"
@@ -130,6 +131,8 @@ int main(int argc, char** argv) {
   int row_count = 1000;
   bool quick = false;
   int only_size = 0, only_samples = 0;  // --only SIZE SAMPLES: one configuration
+  orrery::bench::exit_if_help(argc, argv,
+                              "usage: bench_atmosphere_precompute [--out DIR] [--params PRESET] [--rows N] [--quick] [--only SIZE SAMPLES]");
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out = argv[++i];

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench_help.h"
 #include "orrery/atmosphere/evaluator.h"
 #include "orrery/atmosphere/lut.h"
 #include "orrery/atmosphere/monte_carlo.h"
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
   std::string params_name = "earth";
   int rows = 200;
   bool quick = false;
+  orrery::bench::exit_if_help(argc, argv, "usage: bench_lut_accuracy [--out DIR] [--params earth|mars] [--rows N] [--quick]");
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {

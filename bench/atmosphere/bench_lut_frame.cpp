@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench_help.h"
 #include "orrery/atmosphere/lut.h"
 #include "orrery/atmosphere/tables.h"
 
@@ -23,15 +24,23 @@ int main(int argc, char** argv) {
   unsigned threads = 1;
   std::string params = "earth";
   std::string only;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    std::string a = argv[i];
-    if (a == "--repeat") repeat = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--threads") threads = static_cast<unsigned>(std::max(0, std::atoi(argv[i + 1])));
-    else if (a == "--params") params = argv[i + 1];
-    else if (a == "--only" && std::string(argv[i + 1]) == "sky-view") only = argv[i + 1];
-    else {
-      std::fprintf(stderr, "usage: bench_lut_frame [--repeat N] [--threads T] [--params earth|mars] "
-                           "[--only sky-view]\n");
+  static const char* usage =
+      "usage: bench_lut_frame [--repeat N] [--threads T] [--params earth|mars] [--only sky-view]\n"
+      "  --repeat 1..1000 (default 5), --threads 0..256 (0: every core; default 1)";
+  orrery::bench::exit_if_help(argc, argv, usage);
+  for (int i = 1; i < argc; i += 2) {
+    const std::string a = argv[i];
+    const std::string v = i + 1 < argc ? argv[i + 1] : "";
+    long n = 0;
+    bool ok = i + 1 < argc;
+    if (ok && a == "--repeat" && (ok = orrery::bench::parse_int(v, 1, 1000, n))) repeat = static_cast<int>(n);
+    else if (ok && a == "--threads" && (ok = orrery::bench::parse_int(v, 0, 256, n))) threads = static_cast<unsigned>(n);
+    else if (ok && a == "--params") params = v;
+    else if (ok && a == "--only" && (ok = v == "sky-view")) only = v;
+    else ok = false;
+    if (!ok) {
+      std::fprintf(stderr, "bench_lut_frame: bad option %s%s%s\n%s\n", a.c_str(), i + 1 < argc ? " " : " (no value)",
+                   v.c_str(), usage);
       return 2;
     }
   }

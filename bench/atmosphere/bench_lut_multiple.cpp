@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench_help.h"
 #include "orrery/atmosphere/lut.h"
 #include "orrery/atmosphere/monte_carlo.h"
 #include "orrery/atmosphere/parameters.h"
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
   std::string which = "both";
   LutSpec spec;
   std::optional<double> albedo;  // unset: the preset's
+  orrery::bench::exit_if_help(argc, argv,
+                              "usage: bench_lut_multiple [--samples N] [--rows N] [--planet earth|mars|both] [--ms-size S H] "
+                              "[--ms-steps N] [--albedo A] [--isotropic]");
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> std::string {

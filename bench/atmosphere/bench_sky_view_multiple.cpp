@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench_help.h"
 #include "orrery/atmosphere/lut.h"
 #include "orrery/atmosphere/parameters.h"
 #include "orrery/atmosphere/view_classes.h"
@@ -59,6 +60,7 @@ Errors summarise(std::vector<double> m, std::vector<double> t) {
 int main(int argc, char** argv) {
   fs::path out = "bench/atmosphere/results";
   int rows = 200, repeat = 5;
+  orrery::bench::exit_if_help(argc, argv, "usage: bench_sky_view_multiple [--out DIR] [--rows N] [--repeat N] (N in 1..100000)");
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) {

@@ -7,6 +7,8 @@
 #include <map>
 #include <string>
 
+#include "../bench_help.h"
+
 namespace orrery::bench {
 
 struct BenchArgs {
@@ -17,6 +19,12 @@ struct BenchArgs {
   std::map<std::string, int> extra;  // name (without --) -> value, defaults preset by the caller
 
   void parse(int argc, char** argv) {
+    std::string usage = std::string("usage: ") + argv[0] + " [--out DIR] [--frames K] [--width W] [--height H]";
+    if (accepts_scene) usage += " [--scene NAME]";
+    for (const auto& [name, value] : extra) usage += " [--" + name + " N]";
+    usage += "\n  (integers in [1, 100000]; defaults: --out " + out.string() + " --frames " + std::to_string(frames) +
+             " --width " + std::to_string(width) + " --height " + std::to_string(height) + ")";
+    exit_if_help(argc, argv, usage.c_str());
     for (int i = 1; i < argc; i += 2) {
       std::string a = argv[i];
       if (i + 1 >= argc) fail("option " + a + " needs a value");

@@ -69,19 +69,11 @@ static Result fly(render::GlContext& ctx, const std::string& planet, scene::Came
 }
 
 int main(int argc, char** argv) {
-  std::filesystem::path out = "bench_out";
-  int frames = 10, width = 800, height = 600;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    std::string a = argv[i];
-    if (a == "--out") out = argv[i + 1];
-    else if (a == "--frames") frames = std::atoi(argv[i + 1]);
-    else if (a == "--width") width = std::atoi(argv[i + 1]);
-    else if (a == "--height") height = std::atoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "unknown option %s\n", a.c_str());
-      return 2;
-    }
-  }
+  bench::BenchArgs args;
+  args.frames = 10;
+  args.parse(argc, argv);
+  const std::filesystem::path out = args.out;
+  const int frames = args.frames, width = args.width, height = args.height;
   ensure_writable_directory(out);
   auto ctx = render::GlContext::create_headless();
   std::printf("# Table 1 on %s, %dx%d, %d frames per row\n", ctx->renderer().c_str(), width, height, frames);

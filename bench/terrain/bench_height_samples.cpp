@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <exception>
 
+#include "../bench_help.h"
 #include "orrery/core/data_path.h"
 #include "orrery/terrain/planet_terrain.h"
 
@@ -16,8 +17,15 @@ using namespace orrery;
 using namespace orrery::terrain;
 
 int main(int argc, char** argv) {
+  static const char* usage = "usage: bench_height_samples [samples] (1000..100000000, default 2000000)";
+  orrery::bench::exit_if_help(argc, argv, usage);
+  long samples = 2000000;
+  if (argc > 2 || (argc == 2 && !orrery::bench::parse_int(argv[1], 1000, 100000000, samples))) {
+    std::fprintf(stderr, "bench_height_samples: bad arguments\n%s\n", usage);
+    return 2;
+  }
   try {
-    const int n = argc > 1 ? std::max(1000, std::atoi(argv[1])) : 2000000;
+    const int n = static_cast<int>(samples);
     DataPath dp;
     TerrainSources src;
     src.planet = "earth";

@@ -23,6 +23,7 @@
 #define ORRERY_BENCH_TOGGLE_COLLECT() ((void)0)
 #endif
 
+#include "../bench_help.h"
 #include "orrery/core/data_path.h"
 #include "orrery/core/geo.h"
 #include "orrery/terrain/planet_terrain.h"
@@ -36,10 +37,44 @@ struct Key {
   double lat, lon, alt_m, heading, pitch;
 };
 
+namespace {
+int run(const std::string& planet, int frames, double tau);
+}
+
 int main(int argc, char** argv) {
-  std::string planet = argc > 1 ? argv[1] : "earth";
-  int frames = argc > 2 ? std::max(2, std::atoi(argv[2])) : 300;
-  double tau = argc > 3 ? std::atof(argv[3]) : 1.0;
+  static const char* usage =
+      "usage: bench_terrain_lod [earth|mars] [frames_per_segment] [pixel_error]\n"
+      "  frames_per_segment: 2..100000 (default 300); pixel_error: (0, 100] px (default 1)\n"
+      "  environment: BENCH_PATH=gpu|cpu, BENCH_NODE_BUDGET=N, BENCH_SEGMENT=0..4, BENCH_VERBOSE=1,\n"
+      "  BENCH_COLLECT_FROM=FRAME (under valgrind --tool=callgrind --collect-atstart=no)";
+  bench::exit_if_help(argc, argv, usage);
+  auto fail = [&](const std::string& m) {
+    std::fprintf(stderr, "bench_terrain_lod: %s\n%s\n", m.c_str(), usage);
+    return 2;
+  };
+  if (argc > 4) return fail("too many arguments");
+  const std::string planet = argc > 1 ? argv[1] : "earth";
+  if (planet != "earth" && planet != "mars") return fail("planet '" + planet + "' is not earth or mars");
+  long frames = 300;
+  if (argc > 2 && !bench::parse_int(argv[2], 2, 100000, frames))
+    return fail(std::string("frames_per_segment = '") + argv[2] + "' is not an integer in [2, 100000]");
+  double tau = 1.0;
+  if (argc > 3) {
+    char* end = nullptr;
+    tau = std::strtod(argv[3], &end);
+    if (end == argv[3] || *end != '\0' || !(tau > 0.0 && tau <= 100.0))
+      return fail(std::string("pixel_error = '") + argv[3] + "' is not a number in (0, 100]");
+  }
+  try {
+    return run(planet, static_cast<int>(frames), tau);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_terrain_lod: %s\n", e.what());
+    return 1;
+  }
+}
+
+namespace {
+int run(const std::string& planet, int frames, double tau) {
   DataPath dp;
   TerrainSources src;
   src.planet = planet;
@@ -210,3 +245,4 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace

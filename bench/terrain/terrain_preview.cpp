@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "../bench_help.h"
 #include "../../tests/terrain/soft_raster.h"
 #include "orrery/core/data_path.h"
 #include "orrery/core/geo.h"
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
 }
 
 static int run(int argc, char** argv) {
+  orrery::bench::exit_if_help(argc, argv, "usage: terrain_preview earth|mars LAT LON ALT_M HEADING PITCH OUT.png [W H] [wire]");
   if (argc < 8) {
     std::fprintf(stderr, "usage: terrain_preview earth|mars LAT LON ALT_M HEADING PITCH OUT.png [W H] [wire]\n");
     return 2;

@@ -1,5 +1,6 @@
 // GPU draw list output (terrain_draw_list.h): per-node blocks of fine vertices and normal
 // maps, kept across frames, and one instance per leaf.
+#include <bit>
 #include <new>
 
 #include "terrain_lod_impl.h"
@@ -225,6 +226,9 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   double me[4] = {0, 0, 0, 0};
   static const int ea[4] = {0, 1, 2, 3}, eb[4] = {1, 2, 3, 0};
   for (int d = 0; d < 4; ++d) {
+    // Neither splits: no midpoint (most of a leaf's edges; asked before the neighbour's
+    // address, which is then not needed).
+    if (!en.split && nb[d] == kNbNotSplit) continue;
     int nt;
     std::int64_t nix, niy;
     if (!neighbour(tile, k, ix, iy, d, nt, nix, niy)) continue;
@@ -232,8 +236,6 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     // whatever the neighbour's f (the smaller f decides): no look-up.
     if (en.split && en.f <= 0.5f) {
       me[d] = 1.0;
-    } else if (nb[d] == kNbNotSplit && !en.split) {
-      continue;  // neither splits: no midpoint
     } else {
       const NodeEntry& q = nb[d] != kNbUnknown && nb[d] != kNbNotSplit
                                ? pool[nb[d]]
@@ -304,11 +306,16 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   in.centre_coarse = glm::vec4(glm::vec3(cc - o), static_cast<float>(mc));
   in.centre_coarse_normal = glm::vec4(ccn, 0.0f);
   in.edge_morph = glm::vec4(me[0], me[1], me[2], me[3]);
-  // Triangles: the fan's, less those collapsed at a pole (drawn with zero area).
-  const VertexRef* ring[8];
-  const int nring = fan_ring(corner, M, has, ring);
-  for (int r = 0; r < nring; ++r)
-    if (ring[r]->key != ring[(r + 1) % nring]->key) ++gpu_triangles;
+  // Triangles: the fan's (4 and one per midpoint), less those collapsed at a pole (drawn
+  // with zero area), which only a node touching a pole or on a cap's lattice can have.
+  if (north_pole || south_pole || t.cap >= 0) {
+    const VertexRef* ring[8];
+    const int nring = fan_ring(corner, M, has, ring);
+    for (int r = 0; r < nring; ++r)
+      if (ring[r]->key != ring[(r + 1) % nring]->key) ++gpu_triangles;
+  } else {
+    gpu_triangles += 4 + static_cast<unsigned>(std::popcount(static_cast<unsigned>(variant)));
+  }
   count_leaf(k, i, C, M, has, en.own, en.l);
 }
 
