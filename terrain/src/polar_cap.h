@@ -37,6 +37,11 @@ struct PolarCaps {
   int level_offset = 2; // a sub-tile is ~2^offset times smaller than a lat/lon tile
   double rho0 = 0;      // the rim's colatitude (radians): one tile row
   std::int64_t side = 0;  // N = n 2^L
+  // Per quad, the Coons patch's three fixed corners (rho0 e(phi) at the spokes and the
+  // middle): the same doubles plane() computed per point, found once (they were half of the
+  // trigonometry of a cap vertex, and a cap vertex's trigonometry a third of the first frame
+  // over a pole).
+  glm::dvec2 corner_w10[3], corner_w01[3], corner_w11[3];
 
   static constexpr double kPi = 3.14159265358979323846;
 
@@ -52,6 +57,12 @@ struct PolarCaps {
     level_offset = static_cast<int>(std::lround(std::log2(static_cast<double>(n))));
     rho0 = kPi / ty;
     side = static_cast<std::int64_t>(n) << L;
+    for (int q = 0; q < 3; ++q) {
+      const double p = phi_q(q), a120 = 2.0 * kPi / 3.0, a60 = kPi / 3.0;
+      corner_w10[q] = rho0 * e(p);
+      corner_w01[q] = rho0 * e(p + a120);
+      corner_w11[q] = rho0 * e(p + a60);
+    }
   }
 
   static glm::dvec2 e(double phi) { return {std::cos(phi), std::sin(phi)}; }
@@ -60,7 +71,7 @@ struct PolarCaps {
   // Plane point of quad q at s = j / N (along the spoke phi_q) and t = i / N.
   glm::dvec2 plane(int q, double s, double t) const {
     const double p = phi_q(q), a120 = 2.0 * kPi / 3.0, a60 = kPi / 3.0;
-    const glm::dvec2 w10 = rho0 * e(p), w01 = rho0 * e(p + a120), w11 = rho0 * e(p + a60);
+    const glm::dvec2 &w10 = corner_w10[q], &w01 = corner_w01[q], &w11 = corner_w11[q];
     const glm::dvec2 bt0 = s * w10, bs0 = t * w01;
     const glm::dvec2 bt1 = rho0 * e(p + a120 - a60 * s), bs1 = rho0 * e(p + a60 * t);
     return (1 - t) * bt0 + t * bt1 + (1 - s) * bs0 + s * bs1 - (s * (1 - t) * w10 + (1 - s) * t * w01 + s * t * w11);
