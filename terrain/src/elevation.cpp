@@ -8,6 +8,9 @@
 #include <cstring>
 #include <fstream>
 #include <numeric>
+#if !defined(ORRERY_NO_SIMD) && defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include "orrery/core/error.h"
 #include "orrery/core/file_util.h"
@@ -398,6 +401,11 @@ inline std::uint32_t hash_finish(std::uint32_t h) {
   return h;
 }
 inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+// 16 unit gradients (x and y apart, for the four-octave path's gathers), no trigonometry per call.
+alignas(32) constexpr double kGradX[16] = {1, 0.92388, 0.70711, 0.38268, 0, -0.38268, -0.70711, -0.92388,
+                                           -1, -0.92388, -0.70711, -0.38268, 0, 0.38268, 0.70711, 0.92388};
+alignas(32) constexpr double kGradY[16] = {0, 0.38268, 0.70711, 0.92388, 1, 0.92388, 0.70711, 0.38268,
+                                           0, -0.38268, -0.70711, -0.92388, -1, -0.92388, -0.70711, -0.38268};
 }  // namespace
 
 namespace {
@@ -419,15 +427,8 @@ inline double gradient_noise(int octave, double u, double v, int tiles_x, std::u
   const std::uint32_t b1 = (static_cast<std::uint32_t>(iv + 1) + 0x7F4A7C15u) * 0x85EBCA77u;
   const std::uint32_t c = (static_cast<std::uint32_t>(octave) * 131u + seed) * 0xC2B2AE3Du;
   auto grad = [&](std::uint32_t ab, double dx, double dy) {
-    std::uint32_t h = hash_finish(ab ^ c);
-    // 16 unit gradients, no trigonometry per call.
-    static const double g[16][2] = {
-        {1, 0}, {0.92388, 0.38268}, {0.70711, 0.70711}, {0.38268, 0.92388}, {0, 1},
-        {-0.38268, 0.92388}, {-0.70711, 0.70711}, {-0.92388, 0.38268}, {-1, 0},
-        {-0.92388, -0.38268}, {-0.70711, -0.70711}, {-0.38268, -0.92388}, {0, -1},
-        {0.38268, -0.92388}, {0.70711, -0.70711}, {0.92388, -0.38268}};
-    const double* gv = g[h >> 28];
-    return gv[0] * dx + gv[1] * dy;
+    const std::uint32_t h = hash_finish(ab ^ c) >> 28;
+    return kGradX[h] * dx + kGradY[h] * dy;
   };
   double n00 = grad(a0 ^ b0, tu, tv), n10 = grad(a1 ^ b0, tu - 1, tv);
   double n01 = grad(a0 ^ b1, tu, tv - 1), n11 = grad(a1 ^ b1, tu - 1, tv - 1);
@@ -435,6 +436,76 @@ inline double gradient_noise(int octave, double u, double v, int tiles_x, std::u
   double a = n00 + su * (n10 - n00), b = n01 + su * (n11 - n01);
   return 1.41 * (a + sv * (b - a));
 }
+
+#if !defined(ORRERY_NO_SIMD) && defined(__x86_64__) && defined(__GNUC__)
+#define ORRERY_NOISE_X4 1
+// Octaves o .. o + 3 of gradient_noise at (u0 2^o, v0 2^o) at once (AVX2, chosen at run
+// time): lane by lane the scalar routine's operations in its order, with no fused
+// multiply-add, so the same bits (GlslCpu-style test: HeightField.FourOctavesAtOnceAreTheScalarNoise).
+// Returns false, writing nothing, where a lane would need the period's wrap (the seam) or
+// leaves int32; the caller then takes the scalar routine.
+#define ORRERY_AVX2 __attribute__((target("avx2"))) inline
+// fast_floor, four lanes: the truncation, less one where it is above (x >= 0 here).
+ORRERY_AVX2 __m256d floor_x4(__m256d x) {
+  const __m256d t = _mm256_cvtepi32_pd(_mm256_cvttpd_epi32(x));
+  return _mm256_sub_pd(t, _mm256_and_pd(_mm256_cmp_pd(t, x, _CMP_GT_OQ), _mm256_set1_pd(1.0)));
+}
+// fade: t * t * t * (t * (t * 6 - 15) + 10), left to right.
+ORRERY_AVX2 __m256d fade_x4(__m256d t) {
+  const __m256d inner = _mm256_add_pd(
+      _mm256_mul_pd(t, _mm256_sub_pd(_mm256_mul_pd(t, _mm256_set1_pd(6.0)), _mm256_set1_pd(15.0))), _mm256_set1_pd(10.0));
+  return _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(t, t), t), inner);
+}
+// grad: hash_finish(ab ^ c)'s top four bits pick the gradient, dotted with (dx, dy).
+ORRERY_AVX2 __m256d grad_x4(__m128i ab, __m128i c, __m256d dx, __m256d dy) {
+  __m128i h = _mm_xor_si128(ab, c);
+  h = _mm_xor_si128(h, _mm_srli_epi32(h, 15));
+  h = _mm_mullo_epi32(h, _mm_set1_epi32(0x2C1B3C6D));
+  h = _mm_xor_si128(h, _mm_srli_epi32(h, 12));
+  h = _mm_mullo_epi32(h, _mm_set1_epi32(0x297A2D39));
+  h = _mm_xor_si128(h, _mm_srli_epi32(h, 15));
+  h = _mm_srli_epi32(h, 28);
+  // The masked form with a zero source: the plain one's undefined source reads as
+  // uninitialised to GCC 12 (-Wmaybe-uninitialized).
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), z = _mm256_setzero_pd();
+  const __m256d gx = _mm256_mask_i32gather_pd(z, kGradX, h, all, 8), gy = _mm256_mask_i32gather_pd(z, kGradY, h, all, 8);
+  return _mm256_add_pd(_mm256_mul_pd(gx, dx), _mm256_mul_pd(gy, dy));
+}
+__attribute__((target("avx2"))) bool gradient_noise_x4(int o, double u0, double v0, int tiles_x, std::uint32_t seed,
+                                                       double out[4]) {
+  const __m256d s = _mm256_set_pd(pow2(o + 3), pow2(o + 2), pow2(o + 1), pow2(o));
+  const __m256d u = _mm256_mul_pd(_mm256_set1_pd(u0), s), v = _mm256_mul_pd(_mm256_set1_pd(v0), s);
+  const __m256d lim = _mm256_set1_pd(2147483000.0), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d period = _mm256_mul_pd(_mm256_set1_pd(static_cast<double>(tiles_x)), s);  // exact
+  const __m256d ok = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(u, zero, _CMP_GE_OQ), _mm256_cmp_pd(u, lim, _CMP_LT_OQ)),
+                                   _mm256_and_pd(_mm256_cmp_pd(v, zero, _CMP_GE_OQ), _mm256_cmp_pd(v, lim, _CMP_LT_OQ)));
+  if (_mm256_movemask_pd(ok) != 0xF) return false;
+  const __m256d fu = floor_x4(u), fv = floor_x4(v);
+  if (_mm256_movemask_pd(_mm256_cmp_pd(fu, period, _CMP_LT_OQ)) != 0xF) return false;  // the seam: wrap
+  const __m256d tu = _mm256_sub_pd(u, fu), tv = _mm256_sub_pd(v, fv);
+  const __m256d fu1 = _mm256_add_pd(fu, one);
+  const __m256d fu1w = _mm256_andnot_pd(_mm256_cmp_pd(fu1, period, _CMP_EQ_OQ), fu1);  // iu + 1 == period: 0
+  const __m128i iu = _mm256_cvttpd_epi32(fu), iu1 = _mm256_cvttpd_epi32(fu1w), iv = _mm256_cvttpd_epi32(fv);
+  const __m128i k1 = _mm_set1_epi32(static_cast<int>(0x9E3779B1u)), k2 = _mm_set1_epi32(static_cast<int>(0x85EBCA77u));
+  const __m128i koff = _mm_set1_epi32(0x7F4A7C15);
+  const __m128i a0 = _mm_mullo_epi32(iu, k1), a1 = _mm_mullo_epi32(iu1, k1);
+  const __m128i b0 = _mm_mullo_epi32(_mm_add_epi32(iv, koff), k2);
+  const __m128i b1 = _mm_mullo_epi32(_mm_add_epi32(_mm_add_epi32(iv, _mm_set1_epi32(1)), koff), k2);
+  const __m128i oct = _mm_add_epi32(_mm_set1_epi32(o), _mm_set_epi32(3, 2, 1, 0));
+  const __m128i c = _mm_mullo_epi32(_mm_add_epi32(_mm_mullo_epi32(oct, _mm_set1_epi32(131)), _mm_set1_epi32(static_cast<int>(seed))),
+                                    _mm_set1_epi32(static_cast<int>(0xC2B2AE3Du)));
+  const __m256d tu_1 = _mm256_sub_pd(tu, one), tv_1 = _mm256_sub_pd(tv, one);
+  const __m256d n00 = grad_x4(_mm_xor_si128(a0, b0), c, tu, tv), n10 = grad_x4(_mm_xor_si128(a1, b0), c, tu_1, tv);
+  const __m256d n01 = grad_x4(_mm_xor_si128(a0, b1), c, tu, tv_1), n11 = grad_x4(_mm_xor_si128(a1, b1), c, tu_1, tv_1);
+  const __m256d su = fade_x4(tu), sv = fade_x4(tv);
+  const __m256d a = _mm256_add_pd(n00, _mm256_mul_pd(su, _mm256_sub_pd(n10, n00)));
+  const __m256d b = _mm256_add_pd(n01, _mm256_mul_pd(su, _mm256_sub_pd(n11, n01)));
+  _mm256_storeu_pd(out, _mm256_mul_pd(_mm256_set1_pd(1.41), _mm256_add_pd(a, _mm256_mul_pd(sv, _mm256_sub_pd(b, a)))));
+  return true;
+}
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+#undef ORRERY_AVX2
+#endif
 }  // namespace
 
 double HeightField::noise(int octave, double u, double v) const {
@@ -447,17 +518,32 @@ double HeightField::detail_scale(double lat_deg) {
 }
 
 double HeightField::detail_m(double u0, double v0, int from, int to, double& ridged) const {
+  return detail_m_by(u0, v0, from, to, ridged, true);
+}
+
+double HeightField::detail_m_by(double u0, double v0, int from, int to, double& ridged, bool four_at_once) const {
   ridged = 0.0;
   if (!detail_.enabled || to < std::max(from, first_octave_)) return 0.0;
   double h = 0, r = 0;
   const int o0 = std::max(from, first_octave_);
-  double s = pow2(o0);
-  for (int o = o0; o <= to; ++o, s *= 2.0) {
-    const double amp = o < kAmplitudeTable ? amplitude_[o] : detail_.roughness * node_size_m(o);
-    const double n = gradient_noise(o, u0 * s, v0 * s, lattice_.tiles_x, detail_.seed);
+  int o = o0;
+  auto add = [&](int oct, double n) {  // in octave order, whichever routine gave n
+    const double amp = oct < kAmplitudeTable ? amplitude_[oct] : detail_.roughness * node_size_m(oct);
     h += amp * n;
     r -= amp * std::abs(n);  // ridged: crests along the noise's zero lines, 0 on its lattice too
+  };
+#ifdef ORRERY_NOISE_X4
+  if (four_at_once && kHasAvx2) {
+    double n4[4];
+    while (o + 3 <= to && gradient_noise_x4(o, u0, v0, lattice_.tiles_x, detail_.seed, n4)) {
+      for (int q = 0; q < 4; ++q) add(o + q, n4[q]);
+      o += 4;
+    }
   }
+#else
+  (void)four_at_once;
+#endif
+  for (double s = pow2(o); o <= to; ++o, s *= 2.0) add(o, gradient_noise(o, u0 * s, v0 * s, lattice_.tiles_x, detail_.seed));
   const double scale = detail_scale(90.0 - v0 * (180.0 / lattice_.tiles_y));
   ridged = r * scale;
   return h * scale;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include "orrery/core/data_path.h"
@@ -174,6 +175,46 @@ TEST(Elevation, DetailIsDeterministicAndVanishesOnItsLattice) {
   double lat = 90 - gj * (180.0 / (12 << L)), lon = -180 + gi * (360.0 / (24 << L));
   EXPECT_NEAR(hf.height_at_lattice(gi, gj, L), hf.height_m(lat, lon, 40), 1e-6);
   EXPECT_EQ(hf.height_at_lattice(gi, gj, L), hf.height_at_lattice(gi, gj, L));
+}
+
+// The detail's four-octaves-at-once path (AVX2 where the CPU has it) is the one-at-a-time
+// noise to the bit: over the planet, at the seam and the poles, for every octave range a
+// lattice point can have; a mutation of its hash, fade or order fails it.
+TEST(Elevation, FourOctavesAtOnceAreTheScalarNoise) {
+  auto grid = std::make_shared<GeoGrid>();
+  grid->width = 8;
+  grid->height = 4;
+  grid->dlon_deg = 45;
+  grid->dlat_deg = -45;
+  grid->lon_first_deg = -157.5;
+  grid->lat_first_deg = 67.5;
+  grid->values_m.assign(32, 100.0f);
+  grid->finish();
+  HeightField hf(grid, 6371e3, false, {}, {}, "test");
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  auto uniform = [&] {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    return static_cast<double>(x >> 11) * 0x1.0p-53;
+  };
+  int compared = 0, differing = 0;
+  for (int n = 0; n < 20000; ++n) {
+    double u0 = uniform() * 24.0, v0 = uniform() * 12.0;
+    if (n % 10 == 0) u0 = (n % 20 == 0) ? 0.0 : std::nextafter(24.0, 0.0);  // the seam
+    if (n % 15 == 0) v0 = (n % 30 == 0) ? 0.0 : 12.0;                       // the poles
+    const int from = static_cast<int>(uniform() * 12), to = from + static_cast<int>(uniform() * 26);
+    double r4 = 0, r1 = 0;
+    const double h4 = hf.detail_m_by(u0, v0, from, to, r4, true), h1 = hf.detail_m_by(u0, v0, from, to, r1, false);
+    ++compared;
+    if (std::memcmp(&h4, &h1, sizeof h4) != 0 || std::memcmp(&r4, &r1, sizeof r4) != 0) {
+      if (++differing <= 5)
+        ADD_FAILURE() << "u0 " << u0 << " v0 " << v0 << " octaves " << from << ".." << to << ": " << h4 << " vs " << h1
+                      << ", ridged " << r4 << " vs " << r1;
+    }
+  }
+  EXPECT_EQ(differing, 0) << "of " << compared;
+  // And the paths are not both zero: the detail is there.
+  double r = 0;
+  EXPECT_NE(hf.detail_m_by(3.3, 4.4, 0, 20, r, true), 0.0);
 }
 
 TEST(Elevation, BadDemFilesGiveClearErrors) {

@@ -126,6 +126,9 @@ class HeightField {
 
   // Octave o of gradient noise in [-1, 1] at lattice coordinates (u, v) in cells.
   double noise(int octave, double u, double v) const;
+  // The detail octaves' sum (and, ridged, the same octaves as -|noise|), four octaves at once
+  // where the CPU allows (AVX2) or one at a time: the same bits either way (tested).
+  double detail_m_by(double u0, double v0, int from_octave, int to_octave, double& ridged, bool four_at_once) const;
 
  private:
   // The detail octaves' sum, and (ridged) the same octaves as -|noise|.
