@@ -1,6 +1,5 @@
 // GPU draw list output (terrain_draw_list.h): per-node blocks of fine vertices and normal
 // maps, kept across frames, and one instance per leaf.
-#include <bit>
 #include <new>
 
 #include "terrain_lod_impl.h"
@@ -314,7 +313,9 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     for (int r = 0; r < nring; ++r)
       if (ring[r]->key != ring[(r + 1) % nring]->key) ++gpu_triangles;
   } else {
-    gpu_triangles += 4 + static_cast<unsigned>(std::popcount(static_cast<unsigned>(variant)));
+    // (A table, not std::popcount: without -mpopcnt that is a libgcc call, 1 % of the frame.)
+    static constexpr std::uint8_t kFanTriangles[16] = {4, 5, 5, 6, 5, 6, 6, 7, 5, 6, 6, 7, 6, 7, 7, 8};
+    gpu_triangles += kFanTriangles[variant];
   }
   count_leaf(k, i, C, M, has, en.own, en.l);
 }
