@@ -291,6 +291,29 @@ TEST(TerrainDrawList, HeightAtMatchesTheDisplayedMesh) {
   }
 }
 
+// Without polar caps the pole rows' fans have triangles collapsed at the pole (drawn with
+// zero area, not counted). The walk counts only those nodes' rings and takes the rest from
+// the fan variant: the draw list's count is the CPU mesh's there too, looking at the pole.
+TEST(TerrainDrawList, TrianglesCollapsedAtAPoleAreNotCounted) {
+  Mars& m = mars();
+  TileLayout layout = m.layout;
+  layout.polar_caps = false;
+  TerrainLod tree(m.pt.height, m.pt.albedo, layout, {});
+  for (double lat : {89.6, -89.6})
+    for (double heading : {0.0, 120.0}) {
+      const LodCamera cam = camera_at(tree, m.pt.radius_m, lat, 10.0, 3000.0, heading, -30.0);
+      TerrainDrawList list;
+      TerrainMesh cpu;
+      tree.update(cam, list);
+      tree.update(cam, cpu);
+      ASSERT_FALSE(list.sphere_mode);
+      EXPECT_EQ(list.triangles, cpu.triangles()) << "lat " << lat << " heading " << heading;
+      TerrainMesh gpu;
+      expand_draw_list(list, gpu);
+      EXPECT_EQ(gpu.triangles(), cpu.triangles()) << "lat " << lat << " heading " << heading;
+    }
+}
+
 // alt_agl_m = 2 (height_at + 2 m) keeps the camera above the drawn ground: over the
 // Matterhorn (ETOPO5 + detail) and Olympus Mons (MOLA, 21 km above the areoid).
 TEST(TerrainDrawList, TwoMetresAboveGroundStaysAbove) {
