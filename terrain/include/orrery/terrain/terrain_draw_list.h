@@ -10,8 +10,9 @@
 // A leaf's block also holds a 5 x 5 normal map: the true surface's normals at a quarter of
 // the node's size (what two more levels would show), for per-pixel lighting.
 //
-// Per frame only `instances` change: one per drawn leaf, with the node's origin relative
-// to the eye (double on the CPU, then float), its four corners as drawn (they belong to
+// Per frame only the instances (`instances_by_variant`) change: one per drawn leaf, with
+// the node's origin relative to the eye (double on the CPU, then float), its four corners
+// as drawn (they belong to
 // coarser nodes and may be morphing themselves) and the morph factors of the vertices the
 // node adds. The vertex shader (shaders/terrain/morph.glsl, compiled as C++ for
 // expand_draw_list) blends each added vertex from the coarse surface:
