@@ -12,9 +12,8 @@
 //
 // Per frame only the instances (`instances_by_variant`) change: one per drawn leaf, with
 // the node's origin relative to the eye (double on the CPU, then float), its four corners
-// as drawn (they belong to
-// coarser nodes and may be morphing themselves) and the morph factors of the vertices the
-// node adds. The vertex shader (shaders/terrain/morph.glsl, compiled as C++ for
+// as drawn (they belong to coarser nodes and may be morphing themselves) and the morph
+// factors of the vertices the node adds. The vertex shader (shaders/terrain/morph.glsl, compiled as C++ for
 // expand_draw_list) blends each added vertex from the coarse surface:
 //   position = coarse + m (fine - coarse),  coarse = midpoint of its two drawn parents
 // (the centre's coarse position comes with the instance: the diagonal's midpoint, or the
