@@ -11,9 +11,9 @@
 struct TerrainInstance {
   vec4 origin_rel;  // w: block slot
   vec4 corner[4];
-  vec4 corner_normal[4];
+  vec4 corner_normal[4];  // w: the corner's altitude fix (m; terrain_draw_list.h)
   vec4 centre_coarse;  // w: the centre's morph
-  vec4 centre_coarse_normal;
+  vec4 centre_coarse_normal;  // w: the centre's altitude fix (m)
   vec4 edge_morph;
 };
 layout(std430, binding = 0) readonly buffer TerrainInstances { TerrainInstance terrain_instances[]; };
@@ -46,22 +46,41 @@ void main() {
   vec4 av = terrain_block_vertex(block, s, 2);
   vec3 pos;
   vec3 nrm;
+  vec3 base = ti.origin_rel.xyz + u_eye_offset;
+  // The altitude the atmosphere sees (terrain_draw_list.h, "the altitude fix"): the drawn
+  // one plus what the morph's pull to a chord took; an edge midpoint's from its corners'.
+  float altitude_fix = 0.0;
+  bool edge_morphing = false;
+  float edge_coarse_altitude = 0.0, edge_m = 1.0;
   if (s == kTerrainCentre) {
+    altitude_fix = ti.centre_coarse_normal.w;
     pos = terrain_morph_position(ti.centre_coarse.xyz, pe.xyz, ti.centre_coarse.w);
     nrm = terrain_morph_normal(ti.centre_coarse_normal.xyz, nu.xyz, ti.centre_coarse.w);
   } else if (s < kTerrainFirstEdge) {
     pos = ti.corner[s - kTerrainFirstCorner].xyz;
     nrm = ti.corner_normal[s - kTerrainFirstCorner].xyz;
+    altitude_fix = ti.corner_normal[s - kTerrainFirstCorner].w;
   } else {
     int d = s - kTerrainFirstEdge;
     int a = terrain_edge_corner_a(d), b = terrain_edge_corner_b(d);
     float m = ti.edge_morph[d];
     pos = terrain_morph_position(0.5 * (ti.corner[a].xyz + ti.corner[b].xyz), pe.xyz, m);
     nrm = terrain_morph_normal(0.5 * (ti.corner_normal[a].xyz + ti.corner_normal[b].xyz), nu.xyz, m);
+    if (m < 1.0) {
+      edge_morphing = true;
+      edge_m = m;
+      edge_coarse_altitude = 0.5 * (altitude_above_camera(u_camera_position, base + ti.corner[a].xyz) + ti.corner_normal[a].w +
+                                    altitude_above_camera(u_camera_position, base + ti.corner[b].xyz) + ti.corner_normal[b].w);
+    }
   }
-  vec3 rel = (ti.origin_rel.xyz + u_eye_offset) + pos;
+  vec3 rel = base + pos;
   v_position_rel = rel;
-  v_altitude = altitude_above_camera(u_camera_position, rel);
+  if (edge_morphing) {
+    float fine_altitude = altitude_above_camera(u_camera_position, base + pe.xyz);
+    v_altitude = edge_coarse_altitude + edge_m * (fine_altitude - edge_coarse_altitude);
+  } else {
+    v_altitude = altitude_above_camera(u_camera_position, rel) + altitude_fix;
+  }
   v_normal = nrm;
   v_albedo = (u_ocean == 1 && pe.w < 0.0) ? u_ocean_albedo : av.xyz;
   v_node_uv = terrain_slot_uv(s);

@@ -200,6 +200,7 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   const double mc = k == 0 ? 1.0 : morph_of(f_parent);
   glm::dvec3 cc;
   glm::vec3 ccn;
+  double cc_radius = 0;  // the atmosphere's radius of the coarse point (only where it morphs)
   {
     const BlockCpu& b = block_cpu[slot];
     if (north_pole || south_pole) {
@@ -208,12 +209,14 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
       const VertexRef& c = *corner[north_pole ? 0 : 2];
       cc = radial_on_plane(b.pos[0], a.pos, bb.pos, c.pos);
       ccn = (a.normal + bb.normal + c.normal) / 3.0f;
+      if (mc < 1.0) cc_radius = (seen_radius(a) + seen_radius(bb) + seen_radius(c)) / 3.0;
     } else {
       cc = 0.5 * (corner[pc]->pos + corner[(pc + 2) & 3]->pos);
       ccn = 0.5f * (corner[pc]->normal + corner[(pc + 2) & 3]->normal);
+      if (mc < 1.0) cc_radius = 0.5 * (seen_radius(*corner[pc]) + seen_radius(*corner[(pc + 2) & 3]));
     }
   }
-  const VertexRef C = morph_ref(block_cpu[slot].key[0], block_cpu[slot].pos[0], block_cpu[slot].normal[0], cc, ccn, mc);
+  const VertexRef C = morph_ref(block_cpu[slot].key[0], block_cpu[slot].pos[0], block_cpu[slot].normal[0], cc, ccn, mc, cc_radius);
   // The midpoints are written only where has[d] (and read only there): no zeroing of the
   // four (320 bytes a node, a `rep stos` that was 4 % of the walk).
   union Midpoints {
@@ -245,8 +248,9 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     const VertexRef& A = *corner[ea[d]];
     const VertexRef& B = *corner[eb[d]];
     const BlockCpu& b = block_cpu[slot];
-    new (&M[d]) VertexRef(morph_ref(b.key[1 + d], b.pos[1 + d], b.normal[1 + d],
-                                    0.5 * (A.pos + B.pos), 0.5f * (A.normal + B.normal), me[d]));
+    new (&M[d]) VertexRef(morph_ref(b.key[1 + d], b.pos[1 + d], b.normal[1 + d], 0.5 * (A.pos + B.pos),
+                                    0.5f * (A.normal + B.normal), me[d],
+                                    me[d] < 1.0 ? 0.5 * (seen_radius(A) + seen_radius(B)) : 0.0));
     has[d] = true;
   }
   if (en.split) {
@@ -300,10 +304,10 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
   in.origin_rel = glm::vec4(glm::vec3(o - eye), static_cast<float>(slot));
   for (int c = 0; c < 4; ++c) {
     in.corner[c] = glm::vec4(glm::vec3(corner[c]->pos - o), corner[c]->morph);
-    in.corner_normal[c] = glm::vec4(corner[c]->normal, 0.0f);
+    in.corner_normal[c] = glm::vec4(corner[c]->normal, corner[c]->alt_fix);
   }
   in.centre_coarse = glm::vec4(glm::vec3(cc - o), static_cast<float>(mc));
-  in.centre_coarse_normal = glm::vec4(ccn, 0.0f);
+  in.centre_coarse_normal = glm::vec4(ccn, C.alt_fix);
   in.edge_morph = glm::vec4(me[0], me[1], me[2], me[3]);
   // Triangles: the fan's (4 and one per midpoint), less those collapsed at a pole (drawn
   // with zero area), which only a node touching a pole or on a cap's lattice can have.

@@ -142,6 +142,9 @@ struct TerrainLod::Impl {
     glm::vec3 albedo{0.0f};
     float elevation = 0, morph = 1;
     float fine_dev = 0;  // |fine - displayed| (m): what the morph still holds back
+    // What the morph's pull towards a chord's midpoint took off the radius (m): the
+    // atmosphere sees the vertex this much higher (terrain_nodes.vert). Exact vertices: 0.
+    float alt_fix = 0;
   };
 
   // A leaf's fan ring, counter-clockwise seen from outside: NE, mN, NW, mW, SW, mS, SE, mE
@@ -651,8 +654,12 @@ struct TerrainLod::Impl {
   // morphed() computes, without the lookups.
   // Inline: called four or five times a node on the walk, and out of line it was 13 % of
   // the ground's frame (the returned VertexRef went through the stack).
+  // The radius the atmosphere sees of a drawn vertex: its own, plus what its morph took.
+  static double seen_radius(const VertexRef& v) { return glm::length(v.pos) + v.alt_fix; }
+  // coarse_radius: what the atmosphere sees of the coarse point's radius (its parents' mean
+  // seen radius), read only where m < 1.
   static VertexRef morph_ref(std::uint64_t key, const glm::dvec3& fine_pos, const glm::vec3& fine_normal,
-                             const glm::dvec3& coarse, const glm::vec3& coarse_normal, double m) {
+                             const glm::dvec3& coarse, const glm::vec3& coarse_normal, double m, double coarse_radius) {
     VertexRef v;
     v.key = key;
     if (m >= 1.0) {  // at its own height (most vertices): nothing to blend
@@ -664,6 +671,7 @@ struct TerrainLod::Impl {
     }
     v.fine_dev = static_cast<float>((1.0 - m) * glm::length(fine_pos - coarse));
     v.pos = coarse + m * (fine_pos - coarse);
+    v.alt_fix = static_cast<float>(coarse_radius + m * (glm::length(fine_pos) - coarse_radius) - glm::length(v.pos));
     glm::vec3 nn = coarse_normal + static_cast<float>(m) * (fine_normal - coarse_normal);
     float len = glm::length(nn);
     v.normal = len > 1e-12f ? nn / len : fine_normal;

@@ -314,6 +314,50 @@ TEST(TerrainDrawList, TrianglesCollapsedAtAPoleAreNotCounted) {
     }
 }
 
+// The altitude fix (terrain_draw_list.h): a morphing vertex drawn towards a chord's midpoint
+// sits below its parents' mean radius, and the atmosphere is told how much. From 12,000 km
+// over Mars (mars_space, 480 x 360) they reach kilometres; they are never negative (a
+// chord's midpoint is never outside the mean radius, the norm being convex), are zero where
+// nothing morphs, and finite everywhere.
+TEST(TerrainDrawList, MorphingVerticesCarryTheirSagForTheAtmosphere) {
+  Mars& m = mars();
+  TerrainLod tree(m.pt.height, m.pt.albedo, m.layout, {});
+  LodCamera cam = camera_at(tree, m.pt.radius_m, 10.0, -60.0, 1.2e7, 180.0, -90.0);
+  cam.viewport_width_px = 480;
+  cam.viewport_height_px = 360;
+  cam.fov_y_deg = 40.0;
+  TerrainDrawList list;
+  tree.update(cam, list);
+  ASSERT_FALSE(list.sphere_mode);
+  double max_fix = 0;
+  std::size_t morphing = 0, checked = 0;
+  for (const auto& in : flat_instances(list)) {
+    for (int c = 0; c < 4; ++c) {
+      const float fix = in.corner_normal[c].w;
+      ASSERT_TRUE(std::isfinite(fix));
+      EXPECT_GE(fix, -1e-3f) << "corner " << c;
+      if (in.corner[c].w >= 1.0f) {
+        EXPECT_EQ(fix, 0.0f) << "a corner at its own height has no fix";
+      }
+      max_fix = std::max(max_fix, static_cast<double>(fix));
+    }
+    const float centre_fix = in.centre_coarse_normal.w;
+    ASSERT_TRUE(std::isfinite(centre_fix));
+    EXPECT_GE(centre_fix, -1e-3f);
+    if (in.centre_coarse.w >= 1.0f) {
+      EXPECT_EQ(centre_fix, 0.0f);
+    } else {
+      ++morphing;
+    }
+    max_fix = std::max(max_fix, static_cast<double>(centre_fix));
+    ++checked;
+  }
+  EXPECT_GT(morphing, checked / 20) << "from space many leaves' centres morph";
+  EXPECT_GT(max_fix, 100.0) << "the sag the atmosphere is told of, from 12,000 km";
+  EXPECT_LT(max_fix, 30e3);
+  std::printf("%zu leaves, %zu with a morphing centre; largest altitude fix %.0f m\n", checked, morphing, max_fix);
+}
+
 // alt_agl_m = 2 (height_at + 2 m) keeps the camera above the drawn ground: over the
 // Matterhorn (ETOPO5 + detail) and Olympus Mons (MOLA, 21 km above the areoid).
 TEST(TerrainDrawList, TwoMetresAboveGroundStaysAbove) {

@@ -49,12 +49,19 @@ static_assert(sizeof(TerrainBlock) == (3 * kFanSlots + kNormalMapSide * kNormalM
 struct TerrainInstance {
   glm::vec4 origin_rel;        // xyz: node origin - eye (m); w: block slot (exact float)
   glm::vec4 corner[4];         // xyz: drawn corner NW NE SE SW, relative to the origin
-  glm::vec4 corner_normal[4];  // xyz: its drawn normal
+  glm::vec4 corner_normal[4];  // xyz: its drawn normal; w: its altitude fix (m, below)
   glm::vec4 centre_coarse;     // xyz: the centre's coarse position; w: the centre's morph
-  glm::vec4 centre_coarse_normal;
+  glm::vec4 centre_coarse_normal;  // w: the centre's altitude fix (m)
   glm::vec4 edge_morph;        // morph of the edge midpoints N E S W (present ones)
 };
 static_assert(sizeof(TerrainInstance) == 12 * 16);
+// The altitude fix: a morphing vertex is pulled towards a chord's midpoint, below the curved
+// surface by the chord's sag (about 1 km for a 2 degree node on Mars). That is within the
+// pixel error as geometry, but not for the atmosphere, which changes steeply with altitude
+// (Mars from space showed its leaves as a checkerboard of haze). A vertex's fix is what
+// the atmosphere adds to its drawn radius: the morph of its parents' seen radii, less its
+// drawn radius (terrain_lod_impl.h, morph_ref). The vertex shader adds it to v_altitude,
+// which surface_point_rel moves each fragment to.
 
 // Fan variant: bit d set = edge midpoint d (N E S W) present. Triangles (counter-clockwise
 // seen from outside) around the centre, ring NE, mN, NW, mW, SW, mS, SE, mE.
