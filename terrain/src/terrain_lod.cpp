@@ -201,6 +201,7 @@ const LodStats& TerrainLod::run(const LodCamera& cam, TerrainMesh& out, TerrainD
       const Impl::Tile& t = m.tiles[i];
       std::int64_t s = std::int64_t(1) << L;
       Impl::VertexRef c[4] = {m.vref(t, 0, 0), m.vref(t, s, 0), m.vref(t, s, s), m.vref(t, 0, s)};
+      for (auto& v : c) v.seen_r = glm::length(v.pos);  // the walk's seen radii start here
       const Impl::VertexRef* cp[4] = {&c[0], &c[1], &c[2], &c[3]};
       const std::uint32_t unknown[4] = {Impl::kNbUnknown, Impl::kNbUnknown, Impl::kNbUnknown, Impl::kNbUnknown};
       if (list) m.emit_gpu(static_cast<int>(i), 0, 0, 0, m.root(static_cast<int>(i)), cp, 1.0, unknown);

@@ -69,6 +69,7 @@ void TerrainLod::Impl::build_block(std::uint32_t slot, int tile, int k, std::int
     const VertexRef v = vref(t, li, lj);
     if (q == 0 || q >= kFanFirstEdge) {
       b.pos[added_index(q)] = v.pos;
+      b.radius[added_index(q)] = glm::length(v.pos);
       b.normal[added_index(q)] = v.normal;
       b.key[added_index(q)] = v.key;
     } else {
@@ -216,7 +217,8 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
       if (mc < 1.0) cc_radius = 0.5 * (seen_radius(*corner[pc]) + seen_radius(*corner[(pc + 2) & 3]));
     }
   }
-  const VertexRef C = morph_ref(block_cpu[slot].key[0], block_cpu[slot].pos[0], block_cpu[slot].normal[0], cc, ccn, mc, cc_radius);
+  const VertexRef C = morph_ref(block_cpu[slot].key[0], block_cpu[slot].pos[0], block_cpu[slot].normal[0],
+                                block_cpu[slot].radius[0], cc, ccn, mc, cc_radius);
   // The midpoints are written only where has[d] (and read only there): no zeroing of the
   // four (320 bytes a node, a `rep stos` that was 4 % of the walk).
   union Midpoints {
@@ -248,7 +250,7 @@ void TerrainLod::Impl::emit_gpu(int tile, int k, std::int64_t ix, std::int64_t i
     const VertexRef& A = *corner[ea[d]];
     const VertexRef& B = *corner[eb[d]];
     const BlockCpu& b = block_cpu[slot];
-    new (&M[d]) VertexRef(morph_ref(b.key[1 + d], b.pos[1 + d], b.normal[1 + d], 0.5 * (A.pos + B.pos),
+    new (&M[d]) VertexRef(morph_ref(b.key[1 + d], b.pos[1 + d], b.normal[1 + d], b.radius[1 + d], 0.5 * (A.pos + B.pos),
                                     0.5f * (A.normal + B.normal), me[d],
                                     me[d] < 1.0 ? 0.5 * (seen_radius(A) + seen_radius(B)) : 0.0));
     has[d] = true;

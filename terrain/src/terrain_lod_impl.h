@@ -145,6 +145,7 @@ struct TerrainLod::Impl {
     // What the morph's pull towards a chord's midpoint took off the radius (m): the
     // atmosphere sees the vertex this much higher (terrain_nodes.vert). Exact vertices: 0.
     float alt_fix = 0;
+    double seen_r = 0;  // the radius the atmosphere sees: |pos| + alt_fix (the walk's; 0 elsewhere)
   };
 
   // A leaf's fan ring, counter-clockwise seen from outside: NE, mN, NW, mW, SW, mS, SE, mE
@@ -577,6 +578,7 @@ struct TerrainLod::Impl {
     glm::dvec3 origin{0.0};
     glm::dvec3 pos[5];
     glm::vec3 normal[5];
+    double radius[5] = {};  // |pos|: the walk's seen radii start from it
     std::uint64_t key[5] = {};
     glm::dvec3 corner[4];  // NW NE SE SW
   };
@@ -654,11 +656,12 @@ struct TerrainLod::Impl {
   // morphed() computes, without the lookups.
   // Inline: called four or five times a node on the walk, and out of line it was 13 % of
   // the ground's frame (the returned VertexRef went through the stack).
-  // The radius the atmosphere sees of a drawn vertex: its own, plus what its morph took.
-  static double seen_radius(const VertexRef& v) { return glm::length(v.pos) + v.alt_fix; }
-  // coarse_radius: what the atmosphere sees of the coarse point's radius (its parents' mean
-  // seen radius), read only where m < 1.
-  static VertexRef morph_ref(std::uint64_t key, const glm::dvec3& fine_pos, const glm::vec3& fine_normal,
+  // The radius the atmosphere sees of a drawn vertex: its own, plus what its morph took
+  // (kept in the vertex, so the walk takes one square root per morphing vertex).
+  static double seen_radius(const VertexRef& v) { return v.seen_r; }
+  // fine_radius: |fine_pos| (the block's); coarse_radius: what the atmosphere sees of the
+  // coarse point's radius (its parents' mean seen radius), read only where m < 1.
+  static VertexRef morph_ref(std::uint64_t key, const glm::dvec3& fine_pos, const glm::vec3& fine_normal, double fine_radius,
                              const glm::dvec3& coarse, const glm::vec3& coarse_normal, double m, double coarse_radius) {
     VertexRef v;
     v.key = key;
@@ -667,11 +670,13 @@ struct TerrainLod::Impl {
       v.normal = fine_normal;
       v.fine_dev = 0;
       v.morph = 1;
+      v.seen_r = fine_radius;
       return v;
     }
     v.fine_dev = static_cast<float>((1.0 - m) * glm::length(fine_pos - coarse));
     v.pos = coarse + m * (fine_pos - coarse);
-    v.alt_fix = static_cast<float>(coarse_radius + m * (glm::length(fine_pos) - coarse_radius) - glm::length(v.pos));
+    v.seen_r = coarse_radius + m * (fine_radius - coarse_radius);
+    v.alt_fix = static_cast<float>(v.seen_r - glm::length(v.pos));
     glm::vec3 nn = coarse_normal + static_cast<float>(m) * (fine_normal - coarse_normal);
     float len = glm::length(nn);
     v.normal = len > 1e-12f ? nn / len : fine_normal;
