@@ -48,9 +48,8 @@ struct BenchArgs {
     std::exit(2);
   }
   static int positive(const std::string& name, const std::string& v) {
-    char* end = nullptr;
-    long n = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end || n < 1 || n > 100000) fail(name + " = '" + v + "' is not an integer in [1, 100000]");
+    long n = 0;
+    if (!parse_int(v, 1, 100000, n)) fail(name + " = '" + v + "' is not an integer in [1, 100000]");
     return static_cast<int>(n);
   }
 };

@@ -157,7 +157,8 @@ TEST(Elevation, MarsCellRegistrationAndPoles) {
   EXPECT_LT(g.sample(-42.0, 70.0), -6000);    // Hellas
 }
 
-TEST(Elevation, DetailIsDeterministicAndVanishesOnItsLattice) {
+// A flat 100 m DEM of 8 x 4 samples with Earth's radius: the detail alone varies.
+static HeightField flat_height_field() {
   auto grid = std::make_shared<GeoGrid>();
   grid->width = 8;
   grid->height = 4;
@@ -167,7 +168,11 @@ TEST(Elevation, DetailIsDeterministicAndVanishesOnItsLattice) {
   grid->lat_first_deg = 67.5;
   grid->values_m.assign(32, 100.0f);
   grid->finish();
-  HeightField hf(grid, 6371e3, false, {}, {}, "test");
+  return HeightField(grid, 6371e3, false, {}, {}, "test");
+}
+
+TEST(Elevation, DetailIsDeterministicAndVanishesOnItsLattice) {
+  HeightField hf = flat_height_field();
   const int L = 12;
   // A point born at level k sees octaves <= k only: evaluating more octaves there
   // changes nothing (gradient noise is zero on its own lattice).
@@ -181,16 +186,7 @@ TEST(Elevation, DetailIsDeterministicAndVanishesOnItsLattice) {
 // noise to the bit: over the planet, at the seam and the poles, for every octave range a
 // lattice point can have; a mutation of its hash, fade or order fails it.
 TEST(Elevation, FourOctavesAtOnceAreTheScalarNoise) {
-  auto grid = std::make_shared<GeoGrid>();
-  grid->width = 8;
-  grid->height = 4;
-  grid->dlon_deg = 45;
-  grid->dlat_deg = -45;
-  grid->lon_first_deg = -157.5;
-  grid->lat_first_deg = 67.5;
-  grid->values_m.assign(32, 100.0f);
-  grid->finish();
-  HeightField hf(grid, 6371e3, false, {}, {}, "test");
+  HeightField hf = flat_height_field();
   std::uint64_t x = 0x9E3779B97F4A7C15ull;
   auto uniform = [&] {
     x ^= x << 13, x ^= x >> 7, x ^= x << 17;
