@@ -163,10 +163,21 @@ vec3 sky_pixel(vec3 dir) {
   // each compute it; the multiple table's azimuths are its own). The table always holds the multiple part (switching it costs no
   // re-render); it is added only when the frame has multiple scattering on.
   vec2 uv = sky_view_uv(r, u_camera_altitude_m, mu, mu_s, nu);
-  vec3 radiance = textureLod(sky_view_rayleigh, uv, 0.0).rgb * lut_rayleigh_phase(nu) +
-                  textureLod(sky_view_mie, uv, 0.0).rgb * lut_mie_phase(nu);
+  vec3 rayleigh = textureLod(sky_view_rayleigh, uv, 0.0).rgb, mie = textureLod(sky_view_mie, uv, 0.0).rgb;
+#ifndef LUT_VIEWER_INSIDE
+  // (A viewer outside the atmosphere: the table's from-space values, sky_view_value.)
+  rayleigh = sky_view_value(rayleigh, r, u_camera_altitude_m, mu);
+  mie = sky_view_value(mie, r, u_camera_altitude_m, mu);
+#endif
+  vec3 radiance = rayleigh * lut_rayleigh_phase(nu) + mie * lut_mie_phase(nu);
 #ifndef LUT_NO_MULTIPLE_SCATTERING
-  if (atmosphere_multiple_scattering_on != 0) radiance += textureLod(sky_view_multiple, sky_view_multiple_uv(uv), 0.0).rgb;
+  if (atmosphere_multiple_scattering_on != 0) {
+    vec3 multiple = textureLod(sky_view_multiple, sky_view_multiple_uv(uv), 0.0).rgb;
+#ifndef LUT_VIEWER_INSIDE
+    multiple = sky_view_value(multiple, r, u_camera_altitude_m, mu);
+#endif
+    radiance += multiple;
+  }
 #endif
 #ifdef LUT_SHADE_DISC
   vec3 disc = sun_disc_radiance(dir);

@@ -86,6 +86,12 @@ std::optional<std::string> lut_spec_error(const LutSpec& s) {
                        range("aerial_width", s.aerial_width, 2, 1024), range("aerial_height", s.aerial_height, 2, 1024),
                        range("aerial_steps", s.aerial_steps, 2, 1024)})
     if (problem) return problem;
+  if (!(s.space_redraw_tolerance >= 0.0 && s.space_redraw_tolerance <= 0.01))
+    return "lut.space_redraw_tolerance = " + std::to_string(s.space_redraw_tolerance) +
+           " is outside [0, 0.01] (a fraction of the viewer's radius, and radians of the sun's zenith angle)";
+  if (!(s.space_sky_view_band_deg >= 0.0 && s.space_sky_view_band_deg <= 180.0))
+    return "lut.space_sky_view_band_deg = " + std::to_string(s.space_sky_view_band_deg) +
+           " is outside [0, 180] (degrees; 0: every viewer outside the atmosphere gets the table, 180: none)";
   if (s.sky_view_zenith % 2 != 0)
     return "lut.sky_view_zenith = " + std::to_string(s.sky_view_zenith) +
            " must be even (the horizon lies between the two middle rows)";
@@ -97,9 +103,10 @@ double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude
   return std::sqrt(h * (2.0 * rb + h)) + std::sqrt(summit * (2.0 * rb + summit));
 }
 
-bool space_sky_view(const AtmosphereParameters& p, double r_m) {
+bool space_sky_view(const AtmosphereParameters& p, double r_m, const LutSpec& spec) {
+  const double band_deg = spec.space_sky_view_band_deg, kPiOver180 = 3.14159265358979323846 / 180.0;
   if (p.empty() || !(r_m > p.top_radius_m)) return false;
-  return std::asin(p.top_radius_m / r_m) - std::asin(p.bottom_radius_m / r_m) > kSpaceSkyViewBandRad;
+  return std::asin(p.top_radius_m / r_m) - std::asin(p.bottom_radius_m / r_m) > band_deg * kPiOver180;
 }
 
 bool aerial_perspective_polar(const AtmosphereParameters& p, double r_m) {
@@ -298,7 +305,7 @@ SkyViewTable LutEvaluator::build_sky_view(double r_m, double mu_s, bool with_ms,
   t.size_azimuth_multiple = spec.sky_view_multiple_azimuth;
   t.size_zenith = spec.sky_view_zenith;
   // From space (space_sky_view) the viewer's own radius: the rows span its limb band.
-  const bool from_space = space_sky_view(impl_->params, r_m);
+  const bool from_space = space_sky_view(impl_->params, r_m, spec);
   t.r_m = from_space ? r_m : std::clamp(r_m, impl_->params.bottom_radius_m, impl_->params.top_radius_m);
   t.altitude_m = t.r_m - impl_->params.bottom_radius_m;
   t.mu_s = clamp_cosine(mu_s);
@@ -412,7 +419,7 @@ LutResult LutEvaluator::evaluate_ray(double r_m, double mu, double mu_s, double 
     if (!with_ms) out.multiple = glm::dvec3(0.0);
     return out;
   }
-  if (whole && space_sky_view(p, r_m) && !s.lut_hits_ground(v.r, h, v.mu)) {
+  if (whole && space_sky_view(p, r_m, impl_->spec) && !s.lut_hits_ground(v.r, h, v.mu)) {
     // Just outside the atmosphere, a ray that misses the ground: through a sky-view table for
     // this viewer, its rows over the limb band (as the renderer's sky pixels when the band is
     // wide on the screen; the ground's are marched or the volume's).

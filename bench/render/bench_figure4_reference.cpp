@@ -12,7 +12,10 @@
 // the two layouts of the volume from space either side of their switch) (the volume's
 // knobs: its accuracy here against its update's time, the "volume update ms" column, the
 // median of 5 updates, each forced by lowering the sun a hundredth of a degree: from space
-// the volume depends on the sun's elevation alone); prints a Markdown table (median and
+// the volume depends on the sun's elevation alone; the "sky view update ms" column, the
+// sky-view table's time in the same frames, where it was redrawn: inside the atmosphere, and
+// from space where the limb band is wider than --space-band-mdeg milli-degrees, default 100,
+// LutSpec::space_sky_view_band_deg; 100000 marches every ring); prints a Markdown table (median and
 // 99th-percentile relative error, sky and ground, per method) and writes
 // DIR/figure4_reference.csv.
 #include <algorithm>
@@ -44,6 +47,7 @@ namespace {
 struct Errors {
   std::vector<double> sky, ground;
   double volume_update_ms = -1.0;  // the aerial-perspective volume's update (median), lut with the volume
+  double sky_view_update_ms = -1.0;  // the sky-view table's (median), where the frame draws one
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -62,6 +66,7 @@ atmosphere::LutSpec lut_spec(const bench::BenchArgs& args) {
   spec.aerial_steps = args.extra.at("aerial-steps");
   spec.space_steps = args.extra.at("space-steps");
   spec.steps = args.extra.at("steps");
+  spec.space_sky_view_band_deg = 1e-3 * args.extra.at("space-band-mdeg");
   return spec;
 }
 
@@ -137,15 +142,19 @@ Errors measure(render::GlContext& ctx, const scene::SceneDescription& s, render:
     // What the volume's size and steps cost: its update (independent of the image size),
     // redrawn each frame by lowering the sun by a hundredth of a degree (from space the volume
     // depends on the viewer's radius and the sun's elevation alone: an azimuth redraws nothing).
-    std::vector<double> ms;
+    std::vector<double> ms, sky_ms;
     for (int i = 1; i <= 5; ++i) {
       scene::set_sun_zenith_azimuth(engine, s.sun_zenith_deg + 0.01 * i, s.sun_azimuth_deg);
       r.draw(w, h);
       if (auto it = r.timings().cpu_ms.find("aerial_perspective"); it != r.timings().cpu_ms.end())
         ms.push_back(it->second);
+      if (engine.last_stats().counters.count("render.sky_view_updates"))  // the sun moved: redrawn
+        sky_ms.push_back(r.timings().cpu_ms.at("sky_view"));
     }
     std::sort(ms.begin(), ms.end());
     if (!ms.empty()) out.volume_update_ms = ms[ms.size() / 2];
+    std::sort(sky_ms.begin(), sky_ms.end());
+    if (!sky_ms.empty()) out.sky_view_update_ms = sky_ms[sky_ms.size() / 2];
   }
   return out;
 }
@@ -159,7 +168,8 @@ int main(int argc, char** argv) {
   const atmosphere::LutSpec spec;  // the volume's size and steps (the renderer's defaults)
   args.extra = {{"aerial-width", spec.aerial_width}, {"aerial-height", spec.aerial_height},
                 {"aerial-slices", spec.aerial_slices}, {"aerial-steps", spec.aerial_steps},
-                {"space-steps", spec.space_steps}, {"steps", spec.steps}, {"alt-km", 0}, {"pitch-down-deg", 0}, {"fov-deg", 0}, {"sun-zenith-deg", 0}};  // 0: the scene's own
+                {"space-steps", spec.space_steps}, {"steps", spec.steps},
+                {"space-band-mdeg", static_cast<int>(std::lround(1e3 * spec.space_sky_view_band_deg))}, {"alt-km", 0}, {"pitch-down-deg", 0}, {"fov-deg", 0}, {"sun-zenith-deg", 0}};  // 0: the scene's own
   args.accepts_scene = true;
   args.parse(argc, argv);
   if (!args.scene.empty() && !scene::find_paper_scene(args.scene)) {
@@ -180,11 +190,14 @@ int main(int argc, char** argv) {
   const std::filesystem::path out = args.out;
   std::filesystem::create_directories(out);
   auto ctx = render::GlContext::create_headless();
-  std::string csv = "scene,method,sky_pixels,sky_median,sky_p99,ground_pixels,ground_median,ground_p99,volume_update_ms\n";
+  std::string csv =
+      "scene,method,sky_pixels,sky_median,sky_p99,ground_pixels,ground_median,ground_p99,volume_update_ms,"
+      "sky_view_update_ms\n";
   std::printf("# Figure 4 against the single-scattering reference, %dx%d, smooth sphere (%s)\n\n", w, h,
               ctx->renderer().c_str());
-  std::printf("| scene | method | sky median %% | sky p99 %% | ground median %% | ground p99 %% | volume update ms |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf("| scene | method | sky median %% | sky p99 %% | ground median %% | ground p99 %% | volume update ms | "
+              "sky view update ms |\n"
+              "|---|---|---|---|---|---|---|---|\n");
   for (const auto& s : scene::paper_scenes())
     for (int k = 0; k < 3 && args.wants(s.name); ++k) {
       // lut with its aerial-perspective volume (the default), lut with a march per planet
@@ -199,13 +212,16 @@ int main(int argc, char** argv) {
       Errors e = measure(*ctx, posed, m, k == 0, w, h, args);
       const double sm = 100 * quantile(e.sky, 0.5), s99 = 100 * quantile(e.sky, 0.99);
       const double gm = 100 * quantile(e.ground, 0.5), g99 = 100 * quantile(e.ground, 0.99);
-      char update[32] = "-";
+      char update[32] = "-", sky_update[32] = "-";
       if (e.volume_update_ms >= 0.0) std::snprintf(update, sizeof update, "%.2f", e.volume_update_ms);
-      std::printf("| %s | %s | %.3f | %.2f | %.3f | %.2f | %s |\n", s.name.c_str(), name, sm, s99, gm, g99, update);
+      if (e.sky_view_update_ms >= 0.0) std::snprintf(sky_update, sizeof sky_update, "%.2f", e.sky_view_update_ms);
+      std::printf("| %s | %s | %.3f | %.2f | %.3f | %.2f | %s | %s |\n", s.name.c_str(), name, sm, s99, gm, g99, update,
+                  sky_update);
       std::fflush(stdout);
       char row[256];
-      std::snprintf(row, sizeof row, "%s,%s,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%.4g\n", s.name.c_str(), name,
-                    e.sky.size(), sm / 100, s99 / 100, e.ground.size(), gm / 100, g99 / 100, e.volume_update_ms);
+      std::snprintf(row, sizeof row, "%s,%s,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%.4g,%.4g\n", s.name.c_str(), name,
+                    e.sky.size(), sm / 100, s99 / 100, e.ground.size(), gm / 100, g99 / 100, e.volume_update_ms,
+                    e.sky_view_update_ms);
       csv += row;
     }
   std::ofstream(out / "figure4_reference.csv") << csv;

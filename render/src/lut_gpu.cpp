@@ -100,7 +100,14 @@ bool LutGpu::update_sky_view(const gl::Program& single, const gl::Program& multi
 }
 
 bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialView& v, int steps) {
-  if (aerial_tables_key_ == ms_key_ && v == aerial_view_ && aerial_shape_ == shape_) return false;
+  if (aerial_tables_key_ == ms_key_ && aerial_shape_ == shape_) {
+    if (v == aerial_view_) return false;
+    // From afar (by azimuth and impact parameter) a volume drawn for a viewer within the
+    // tolerance is current (space_close); its depth is the atmosphere's height either way.
+    if (v.polar && aerial_view_.polar &&
+        space_close(v.camera_position.z, aerial_view_.camera_position.z, v.sun_direction.z, aerial_view_.sun_direction.z))
+      return false;
+  }
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, aerial_fbo_.id());
   glViewport(0, 0, spec_.aerial_width, spec_.aerial_height);
   glDisable(GL_DEPTH_TEST);

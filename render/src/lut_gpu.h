@@ -1,4 +1,6 @@
 #pragma once
+#include <algorithm>
+#include <cmath>
 // GPU side of the lut method (atmosphere/lut.h, shaders/atmosphere/lut.glsl): the
 // multiple-scattering table (built on the CPU from the planet's transmittance table when
 // its key changes, then uploaded) and the per-frame sky-view table, rendered by a fragment
@@ -35,6 +37,7 @@ class LutGpu {
     glm::vec3 sun_direction{0.0f};
     float altitude_m = 0.0f;  // above the atmosphere's bottom, computed in double
     float depth_m = 0.0f;
+    bool polar = false;  // by azimuth and impact parameter: camera_position (0, 0, r), sun_direction (0, 0, mu_s)
     bool operator==(const AerialView&) const = default;
   };
 
@@ -50,8 +53,24 @@ class LutGpu {
                        double mu_s, int steps);
   // Whether the sky-view table is current for that viewer and sun (update_sky_view would
   // draw nothing): the caller need not bind its programs.
+  // From space a table drawn for a viewer within LutSpec::space_redraw_tolerance (its
+  // radius, relative, and the sun's cosine) is current too (space_close).
   bool sky_view_current(double r_m, double mu_s) const {
-    return sky_tables_key_ == ms_key_ && r_m == sky_r_ && mu_s == sky_mu_s_ && sky_shape_ == shape_;
+    if (sky_tables_key_ != ms_key_ || sky_shape_ != shape_) return false;
+    if (r_m == sky_r_ && mu_s == sky_mu_s_) return true;
+    return r_m > params_.top_radius_m && sky_r_ > params_.top_radius_m && space_close(r_m, sky_r_, mu_s, sky_mu_s_);
+  }
+  // Whether two viewers outside the atmosphere are within LutSpec::space_redraw_tolerance of
+  // each other (the radius relative, the sun's zenith angle in radians: its cosine changes
+  // slowly near the zenith, where the ring's light still moves with the angle): what a far
+  // viewer's own tables (the sky view by tangent altitude and the sun at the tangent point,
+  // the volume by azimuth and impact parameter) hold barely depends on where it is, only on
+  // the rays' impact parameters and the sun's cosines along them, which the lookups compute
+  // from the current viewer.
+  bool space_close(double r_a, double r_b, double mu_s_a, double mu_s_b) const {
+    const double tol = spec_.space_redraw_tolerance;
+    auto zenith = [](double mu_s) { return std::acos(std::clamp(mu_s, -1.0, 1.0)); };
+    return std::abs(r_a - r_b) <= tol * r_a && std::abs(zenith(mu_s_a) - zenith(mu_s_b)) <= tol;
   }
   // Renders the aerial-perspective volume for view v (every slice: the march from the viewer
   // along each froxel's centre ray to the slice's distance), unless it is current; returns

@@ -654,7 +654,7 @@ struct Renderer::Impl {
                      const glm::dvec3& sun_dir, double camera_altitude, int w, int h, FrameStats& stats) {
     double r_cam = glm::length(cam_rel_planet);
     const bool from_space = r_cam > atmo.top_radius_m;
-    if (from_space && !atmosphere::space_sky_view(atmo, r_cam)) {
+    if (from_space && !atmosphere::space_sky_view(atmo, r_cam, options.lut)) {
       stats.pass_reasons["sky_view"] = "skipped: the viewer is far outside the atmosphere (per-pixel march)";
       return;
     }
@@ -678,7 +678,10 @@ struct Renderer::Impl {
       stats.passes_run.push_back("sky_view");
       stats.pass_reasons["sky_view"] = "drawn: the viewer's altitude, the sun or the tables changed";
     } else {
-      stats.pass_reasons["sky_view"] = "skipped: current (viewer altitude and sun unchanged)";
+      stats.pass_reasons["sky_view"] =
+          from_space ? "skipped: current (from space: the viewer's radius and the sun's elevation within "
+                       "LutSpec::space_redraw_tolerance)"
+                     : "skipped: current (viewer altitude and sun unchanged)";
     }
     glBindFramebuffer(GL_FRAMEBUFFER, hdr_fbo.id());
     glViewport(0, 0, w, h);
@@ -723,6 +726,7 @@ struct Renderer::Impl {
       v.camera_to_world = glm::mat3(1.0f);
       v.tan_half_fov = glm::vec2(0.0f);
       v.sun_direction = glm::vec3(0.0f, 0.0f, glm::dot(vu.camera_position, vu.sun_direction) / r);
+      v.polar = true;
     }
     const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag", defines);
     glUseProgram(ap.id());
@@ -739,8 +743,8 @@ struct Renderer::Impl {
                 : "drawn: the view, the sun or the tables changed";
     } else {
       stats.pass_reasons["aerial_perspective"] =
-          polar ? "skipped: current (the viewer's radius and the sun's elevation unchanged; by azimuth and impact "
-                  "parameter the camera's turn needs no redraw)"
+          polar ? "skipped: current (the viewer's radius and the sun's elevation unchanged, or within "
+                  "LutSpec::space_redraw_tolerance; by azimuth and impact parameter the camera's turn needs no redraw)"
                 : "skipped: current (view and sun unchanged)";
     }
     glBindFramebuffer(GL_FRAMEBUFFER, hdr_fbo.id());
@@ -1141,7 +1145,11 @@ struct Renderer::Impl {
     fuse_display = options.fuse_tonemap && !settings.auto_exposure &&
                    (mode == AtmosphereMethod::lut || mode == AtmosphereMethod::none);
     const double r_cam = glm::length(cam_rel_planet);
+    auto t_clear = clock_type::now();
     clear_colour_targets(mode == AtmosphereMethod::lut && r_cam <= atmo.top_radius_m, stats);
+    // Profiling: the clears (the depth's at the frame's start, the colour's here) as their own
+    // step, not in the first pass that waits for them (from space about 1.7 ms at 800 x 600).
+    if (options.measure_passes) finish_pass("clear", t_clear);
 
     // The effects this frame draws (FrameStats: "simulate only what the scene calls for").
     if (mode != AtmosphereMethod::none) {
@@ -1189,7 +1197,7 @@ struct Renderer::Impl {
     } else if (mode == AtmosphereMethod::none) {
       stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
     } else if (mode == AtmosphereMethod::lut) {
-      shade_pass(r_cam <= atmo.top_radius_m, atmo.top_radius_m, sun_clear, atmosphere::space_sky_view(atmo, r_cam),
+      shade_pass(r_cam <= atmo.top_radius_m, atmo.top_radius_m, sun_clear, atmosphere::space_sky_view(atmo, r_cam, options.lut),
                  polar, aerial_on, multiple, vu, w, h, use_program, stats);
     } else {
       sky_pass(mode, atmo, p, cam_rel_planet, ground_albedo, albedo_src, use_program, stats);

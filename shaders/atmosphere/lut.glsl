@@ -829,6 +829,27 @@ float sky_view_space_v(float r, float mu) {
   float y = clamp((p - atmosphere_bottom_radius_m) / big_h, 0.0f, 1.0f);
   return 0.5f - sin(asin(1.0f - 2.0f * y) / 3.0f);  // the inverse of 3 v^2 - 2 v^3
 }
+// From space the table stores ln(L / c + kSkyViewSpaceFloor), where c is the ray's chord
+// through the atmosphere, 2 sqrt(rt^2 - p^2) for impact parameter p, so that the lookup's
+// bilinear blend is geometric where the radiance falls by orders of magnitude (the ring
+// crossing into the planet's shadow: in linear values a dim texel beside a lit one came out
+// tens of times too bright) and still right at the top's limb, where L falls to 0 with the
+// chord (the logarithm of L itself blended a texel of no light with its lit neighbour there,
+// earth_space's sky p99 73 %). L / c is about the air's in-scatter per metre at the tangent
+// point: exponential in the tangent altitude, which a geometric blend follows exactly.
+// Inside the atmosphere the table holds L as it is.
+const float kSkyViewSpaceFloor = 1e-30f;
+float sky_view_space_chord(float r, float mu) {
+  float rt = atmosphere_top_radius_m;
+  float p = r * safe_sqrt((1.0f - mu) * (1.0f + mu));
+  return 2.0f * safe_sqrt((rt - p) * (rt + p));
+}
+vec3 sky_view_space_encode(vec3 x, float chord) {
+  return log(max(x, vec3(0.0f)) / max(chord, 1.0f) + vec3(kSkyViewSpaceFloor));
+}
+vec3 sky_view_space_decode(vec3 y, float chord) {
+  return max(exp(y) - vec3(kSkyViewSpaceFloor), vec3(0.0f)) * max(chord, 1.0f);
+}
 // The texel (i, j)'s value: the march along its direction (from space: from where it enters).
 // Row j's view zenith cosine, and texel i's cosine with the sun in that row (of n azimuths:
 // sky_view_size.x, or sky_view_multiple_size.x for the multiple table).
@@ -836,17 +857,71 @@ float sky_view_texel_mu(float r, float h, int j) {
   float v = (float(j) + 0.5f) / float(sky_view_size.y);
   return sky_view_from_space(h) ? sky_view_space_mu(r, v) : sky_view_mu(h, v);
 }
-float sky_view_texel_nu(float mu, float mu_s, int i, int n) {
+// From space the azimuths follow the sun's cosine at the ray's tangent point, s = A + B cos
+// phi (A = cos(gamma) mu_s, B = sin(gamma) sqrt(1 - mu_s^2), gamma the angle at the planet's
+// centre from the viewer to the tangent point: cos(gamma) = p / r = sqrt(1 - mu^2)), crowded
+// where s crosses the ground's shadow at the tangent altitude t, s0 = -sqrt(2 t / rb):
+// x = (G(1) - G(cos phi)) / (G(1) - G(-1)), G = asinh((s - s0) / kSkyViewSpaceShadowWidth).
+// There the ring's light falls by orders of magnitude within a few degrees of azimuth,
+// wherever the shadow cuts the ring (by the angle from the sun the texels were 3-4 degrees
+// apart there; a dim pixel beside the edge came out 40-90 % off). Away from the edge the
+// radiance is smooth in cos phi. A sun at the viewer's zenith or nadir (B = 0) has no
+// azimuth: x = (1 - cos phi) / 2.
+const float kSkyViewSpaceShadowWidth = 0.02f, kSkyViewSpaceShadeWidth = 0.03f, kSkyViewSpaceShadeDepth = 0.25f,
+            kSkyViewSpaceTailWidth = 0.5f;
+// asinh without the cancellation of log(x + sqrt(x^2 + 1)) for x < 0 (how llvmpipe computes
+// it: at x = -45 it lost every digit), the same on the CPU.
+float lut_asinh(float x) {
+  float a = abs(x);
+  float y = log(a + sqrt(a * a + 1.0f));
+  return x < 0.0f ? -y : y;
+}
+float sky_view_space_g(float u) {
+  if (u >= 0.0f) return lut_asinh(u / kSkyViewSpaceShadowWidth);
+  if (u >= -kSkyViewSpaceShadeDepth) return u / kSkyViewSpaceShadeWidth;
+  return -kSkyViewSpaceShadeDepth / kSkyViewSpaceShadeWidth + (u + kSkyViewSpaceShadeDepth) / kSkyViewSpaceTailWidth;
+}
+float sky_view_space_g_inverse(float g) {
+  if (g >= 0.0f) return kSkyViewSpaceShadowWidth * sinh(g);
+  float g_deep = -kSkyViewSpaceShadeDepth / kSkyViewSpaceShadeWidth;
+  if (g >= g_deep) return g * kSkyViewSpaceShadeWidth;
+  return -kSkyViewSpaceShadeDepth + (g - g_deep) * kSkyViewSpaceTailWidth;
+}
+struct SkyViewSpaceAzimuth {
+  float a, b, s0, g_top, g_span;  // G(1), G(1) - G(-1)
+};
+SkyViewSpaceAzimuth sky_view_space_azimuth(float r, float mu, float mu_s) {
+  SkyViewSpaceAzimuth z;
+  float cos_gamma = safe_sqrt((1.0f - mu) * (1.0f + mu));  // p / r
+  float t = max(r * cos_gamma - atmosphere_bottom_radius_m, 0.0f);
+  z.a = cos_gamma * mu_s;
+  z.b = abs(mu) * safe_sqrt((1.0f - mu_s) * (1.0f + mu_s));
+  z.s0 = -sqrt(2.0f * t / atmosphere_bottom_radius_m);
+  z.g_top = sky_view_space_g(z.a + z.b - z.s0);
+  z.g_span = z.g_top - sky_view_space_g(z.a - z.b - z.s0);
+  return z;
+}
+float sky_view_space_x(SkyViewSpaceAzimuth z, float cos_phi) {
+  if (!(z.g_span > 1e-6f)) return 0.5f - 0.5f * cos_phi;
+  float g = sky_view_space_g(z.a + z.b * cos_phi - z.s0);
+  return clamp((z.g_top - g) / z.g_span, 0.0f, 1.0f);
+}
+float sky_view_space_cos_phi(SkyViewSpaceAzimuth z, float x) {
+  if (!(z.g_span > 1e-6f)) return 1.0f - 2.0f * x;
+  float s = z.s0 + sky_view_space_g_inverse(z.g_top - x * z.g_span);
+  return clamp((s - z.a) / z.b, -1.0f, 1.0f);
+}
+float sky_view_texel_nu(float r, float h, float mu, float mu_s, int i, int n) {
   const float pi = 3.14159265358979f;
   float u = float(i) / float(max(n - 1, 1));
-  float phi = pi * u * u;
-  return clamp_cosine(mu * mu_s + safe_sqrt((1.0f - mu * mu) * (1.0f - mu_s * mu_s)) * cos(phi));
+  float cos_phi = sky_view_from_space(h) ? sky_view_space_cos_phi(sky_view_space_azimuth(r, mu, mu_s), u) : cos(pi * u * u);
+  return clamp_cosine(mu * mu_s + safe_sqrt((1.0f - mu * mu) * (1.0f - mu_s * mu_s)) * cos_phi);
 }
 // The march of texel (i, j) of n azimuths with the given source.
 LutScattering sky_view_march(float r, float h, float mu_s, int i, int j, int n, int source) {
   bool space = sky_view_from_space(h);
   float mu = sky_view_texel_mu(r, h, j);
-  float nu = sky_view_texel_nu(mu, mu_s, i, n);
+  float nu = sky_view_texel_nu(r, h, mu, mu_s, i, n);
   if (space) {
     AtmosphereRay e = viewer_at_boundary(r, mu, mu_s, nu, -1.0f);
     if (e.misses) return lut_zero();
@@ -860,11 +935,20 @@ LutScattering sky_view_march(float r, float h, float mu_s, int i, int j, int n, 
 // of the single tables' azimuths it was as it was, at a quarter (the default, 24 of 96) it
 // moves by a tenth of a point of median or less, for a quarter of the multiple part's
 // lookups (BENCHMARKS.md, "The sky view's multiple table at its own azimuths").
+// What a texel of row j stores (sky_view_space_encode from space, else the values).
+LutScattering sky_view_stored(LutScattering s, float r, float h, int j) {
+  if (!sky_view_from_space(h)) return s;
+  float chord = sky_view_space_chord(r, sky_view_texel_mu(r, h, j));
+  s.rayleigh = sky_view_space_encode(s.rayleigh, chord);
+  s.mie = sky_view_space_encode(s.mie, chord);
+  s.multiple = sky_view_space_encode(s.multiple, chord);
+  return s;
+}
 LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
-  return sky_view_march(r, h, mu_s, i, j, sky_view_size.x, kLutSourceSunSingle);
+  return sky_view_stored(sky_view_march(r, h, mu_s, i, j, sky_view_size.x, kLutSourceSunSingle), r, h, j);
 }
 LutScattering sky_view_multiple_texel(float r, float h, float mu_s, int i, int j) {
-  return sky_view_march(r, h, mu_s, i, j, sky_view_multiple_size.x, kLutSourceSunMultiple);
+  return sky_view_stored(sky_view_march(r, h, mu_s, i, j, sky_view_multiple_size.x, kLutSourceSunMultiple), r, h, j);
 }
 #ifdef ORRERY_CPU
 // ---- CPU only: a sky-view row at once ----
@@ -898,13 +982,14 @@ void sky_view_row(float r, float h, float mu_s, int j, LutScattering* single, Lu
     const int n_az = part == 0 ? sky_view_size.x : sky_view_multiple_size.x;
     std::vector<float> nus(static_cast<std::size_t>(n_az)), mu_s0(static_cast<std::size_t>(n_az));
     for (int i = 0; i < n_az; ++i) {
-      float nu = sky_view_texel_nu(mu, mu_s, i, n_az);
+      float nu = sky_view_texel_nu(r, h, mu, mu_s, i, n_az);
       nus[static_cast<std::size_t>(i)] = nu;
       // The texel's own sun cosine at the march's start (from space: where its ray enters).
       mu_s0[static_cast<std::size_t>(i)] = space ? viewer_at_boundary(r, mu, mu_s, nu, -1.0f).mu_s : mu_s;
     }
     lut_fan_directions(fan, mu_s0.data(), nus.data(), n_az, part == 0 ? kLutSourceSunSingle : kLutSourceSunMultiple,
                        out);
+    for (int i = 0; i < n_az; ++i) out[i] = sky_view_stored(out[i], r, h, j);
   }
 }
 #endif
@@ -913,14 +998,16 @@ void sky_view_row(float r, float h, float mu_s, int j, LutScattering* single, Lu
 // side of the horizon so the filter never mixes sky into ground.
 vec2 sky_view_uv(float r, float h, float mu, float mu_s, float nu) {
   const float pi = 3.14159265358979f;
-  float phi = acos(sky_view_cos_phi(mu, mu_s, nu));
-  float u = texel_coord(sqrt(phi / pi), sky_view_size.x);
+  float cos_phi = sky_view_cos_phi(mu, mu_s, nu);
   float half_texel = 0.5f / float(sky_view_size.y);
 #if !defined(LUT_VIEWER_INSIDE) || defined(ORRERY_CPU)
   // (A shader variant for a viewer inside the atmosphere compiles this out: llvmpipe ran it
   // for every sky pixel, 6 % of the Alps' sky.)
-  if (sky_view_from_space(h)) return vec2(u, clamp(sky_view_space_v(r, mu), half_texel, 1.0f - half_texel));
+  if (sky_view_from_space(h))
+    return vec2(texel_coord(sky_view_space_x(sky_view_space_azimuth(r, mu, mu_s), cos_phi), sky_view_size.x),
+                clamp(sky_view_space_v(r, mu), half_texel, 1.0f - half_texel));
 #endif
+  float u = texel_coord(sqrt(acos(cos_phi) / pi), sky_view_size.x);
   float v = sky_view_v(h, mu);
   if (lut_hits_ground(r, h, mu)) v = clamp(v, 0.5f + half_texel, 1.0f - half_texel);
   else v = clamp(v, half_texel, 0.5f - half_texel);
@@ -935,15 +1022,20 @@ vec2 sky_view_multiple_uv(vec2 uv) {
   float x = (uv.x - 0.5f / n) / (1.0f - 1.0f / n);  // texel_coord's inverse: sqrt(phi / pi)
   return vec2(texel_coord(x, sky_view_multiple_size.x), uv.y);
 }
+// A fetched texel's value (sky_view_space_decode from space).
+vec3 sky_view_value(vec3 stored, float r, float h, float mu) {
+  return sky_view_from_space(h) ? sky_view_space_decode(stored, sky_view_space_chord(r, mu)) : stored;
+}
 AtmosphereScattering sky_view_lookup(float r, float h, float mu, float mu_s, float nu) {
   vec2 uv = sky_view_uv(r, h, mu, mu_s, nu);
   AtmosphereScattering s;
-  s.rayleigh = vec3(textureLod(sky_view_rayleigh, uv, 0.0f)) * lut_rayleigh_phase(nu);
-  s.mie = vec3(textureLod(sky_view_mie, uv, 0.0f)) * lut_mie_phase(nu);
+  s.rayleigh = sky_view_value(vec3(textureLod(sky_view_rayleigh, uv, 0.0f)), r, h, mu) * lut_rayleigh_phase(nu);
+  s.mie = sky_view_value(vec3(textureLod(sky_view_mie, uv, 0.0f)), r, h, mu) * lut_mie_phase(nu);
   return s;
 }
 vec3 sky_view_multiple_lookup(float r, float h, float mu, float mu_s, float nu) {
-  return vec3(textureLod(sky_view_multiple, sky_view_multiple_uv(sky_view_uv(r, h, mu, mu_s, nu)), 0.0f));
+  return sky_view_value(vec3(textureLod(sky_view_multiple, sky_view_multiple_uv(sky_view_uv(r, h, mu, mu_s, nu)), 0.0f)),
+                        r, h, mu);
 }
 
 // ---- Aerial perspective: depth slices ----

@@ -216,6 +216,61 @@ TEST(Lut, GrazingGroundRaysFromTwoMetresUp) {
     }
 }
 
+// A far viewer's ring (6000 and 20,000 km up: South America's and earth_space's) through its
+// own table (space_sky_view), against the exact reference, wherever the planet's shadow cuts
+// the ring: the table's azimuths follow the sun's cosine at the tangent point, crowded at the
+// ground's shadow there, and its values are logarithms (sky_view_space_encode), so the dim side
+// of the edge is blended geometrically. With azimuths by the angle from the sun and linear
+// values the rows a picture shows were up to 5x off (limb_rows.py --far, BENCHMARKS.md).
+// Bounds: about twice what this test measured (median 0.21 %, max 1.6 %) for the rows above
+// a thousandth of the brightest; the dimmer ones down to 1e-6 (1.6x at most) by the twilight
+// rule, no row more than 3x off.
+TEST(Lut, FarRingThroughItsOwnTableFollowsTheShadow) {
+  AtmosphereParameters p = preset("earth");
+  ReferenceIntegrator ref(p);
+  const LutEvaluator& lut = earth_lut();
+  for (double alt : {6.0e6, 2.0e7}) {
+    const double r = p.bottom_radius_m + alt;
+    ASSERT_TRUE(space_sky_view(p, r, lut.spec()));
+    struct Row {
+      double err, lum;
+    };
+    std::vector<Row> rows;
+    for (int k = 0; k < 20; ++k) {
+      const double tangent = 0.5e3 + std::pow(k / 19.0, 1.5) * 58.5e3;
+      const double q = (p.bottom_radius_m + tangent) / r, mu = -std::sqrt((1.0 - q) * (1.0 + q));
+      for (double mu_s : {0.77, 0.34, 0.02, -0.2})
+        for (int i = 0; i < 24; ++i) {
+          const double phi = 3.14159265358979 * (i + 0.5) / 24.0;
+          const double nu = mu * mu_s + std::sqrt((1 - mu * mu) * (1 - mu_s * mu_s)) * std::cos(phi);
+          auto exact = ref.evaluate(r, mu, mu_s, nu);
+          LutResult v = lut.evaluate_ray(r, mu, mu_s, nu, -1.0, false);
+          Rgb e = exact.rayleigh + exact.mie, got = v.rayleigh + v.mie;
+          double err = 0.0;
+          for (int c = 0; c < 3; ++c)
+            if (e[c] > 1e-12) err = std::max(err, std::abs(got[c] - e[c]) / e[c]);
+          rows.push_back({err, e.r + e.g + e.b});
+        }
+    }
+    double brightest = 0.0;
+    for (const Row& w : rows) brightest = std::max(brightest, w.lum);
+    std::vector<double> seen;
+    double dim_max = 0.0;
+    for (const Row& w : rows) {
+      if (w.lum > 1e-3 * brightest) seen.push_back(w.err);
+      else if (w.lum > 1e-6 * brightest) dim_max = std::max(dim_max, w.err);
+    }
+    ASSERT_GT(seen.size(), rows.size() / 3);
+    std::sort(seen.begin(), seen.end());
+    const double median = seen[seen.size() / 2], max = seen.back();
+    std::printf("%.0f km: %zu rows seen, median %.3f %%, max %.2f %%; dimmer rows max %.0f %%\n", alt / 1e3,
+                seen.size(), 100 * median, 100 * max, 100 * dim_max);
+    EXPECT_LE(median, 0.004) << alt;
+    EXPECT_LE(max, 0.035) << alt;
+    EXPECT_LE(dim_max, 2.0) << alt;  // got within 3x of the truth
+  }
+}
+
 TEST(Lut, BadSpecIsAClearError) {
   LutSpec spec;
   spec.sky_view_zenith = 63;
@@ -230,6 +285,18 @@ TEST(Lut, BadSpecIsAClearError) {
   ASSERT_TRUE(lut_spec_error(spec).has_value());
   EXPECT_NE(lut_spec_error(spec)->find("lut.sky_view_multiple_azimuth = 1 is outside [2, 4096]"), std::string::npos);
   EXPECT_THROW(LutEvaluator(preset("earth"), spec), Error);
+  for (double band : {-1.0, 200.0, std::nan("")}) {
+    spec = LutSpec{};
+    spec.space_sky_view_band_deg = band;
+    ASSERT_TRUE(lut_spec_error(spec).has_value()) << band;
+    EXPECT_NE(lut_spec_error(spec)->find("lut.space_sky_view_band_deg"), std::string::npos);
+    EXPECT_NE(lut_spec_error(spec)->find("outside [0, 180]"), std::string::npos);
+    EXPECT_THROW(LutEvaluator(preset("earth"), spec), Error);
+  }
+  spec = LutSpec{};
+  spec.space_redraw_tolerance = -1e-3;
+  ASSERT_TRUE(lut_spec_error(spec).has_value());
+  EXPECT_NE(lut_spec_error(spec)->find("lut.space_redraw_tolerance"), std::string::npos);
 }
 
 // The multiple-scattering table is rebuilt only when what it depends on changes.

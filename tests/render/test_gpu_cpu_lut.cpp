@@ -2,7 +2,8 @@
 // rendered headlessly with --method lut, read back as linear HDR, compared per sky pixel
 // with atmosphere::LutEvaluator (lut.glsl compiled as C++) on the same transmittance table:
 // from inside the atmosphere (the sky-view table rendered by the GPU pass against the CPU's)
-// and from space (one march per pixel). PSNR >= 45 dB, median relative difference <= 1e-3.
+// and from space (the viewer's own table, or one march per pixel for a thin ring). PSNR >= 45
+// dB, median relative difference <= 1e-3.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -75,7 +76,9 @@ struct Comparison {
   }
 };
 
-Result compare(const scene::CameraPose& pose, double sun_zenith, double sun_azimuth, bool multiple = true) {
+// band_deg >= 0: the spec's space_sky_view_band_deg (180: every viewer outside marches).
+Result compare(const scene::CameraPose& pose, double sun_zenith, double sun_azimuth, bool multiple = true,
+               double band_deg = -1.0) {
   test::gl_context().make_current();
   Engine engine;
   scene::create_planet(engine, "earth", {true, false});
@@ -86,6 +89,7 @@ Result compare(const scene::CameraPose& pose, double sun_zenith, double sun_azim
   opt.method = render::AtmosphereMethod::lut;
   opt.force_sphere = true;
   opt.multiple_scattering = multiple;
+  if (band_deg >= 0.0) opt.lut.space_sky_view_band_deg = band_deg;
   render::Renderer r(engine, test::gl_context(), opt);
   r.set_tables_override(tables());
   const int w = 48, h = 36;
@@ -146,11 +150,32 @@ TEST(GpuCpuLut, MultipleScatteringOffLeavesTheSingleScatteredSky) {
   }
 }
 
+// From space with the band's table off (space_sky_view_band_deg = 180): one march per pixel
+// from where its ray enters, as for the thin rings of far viewers.
 TEST(GpuCpuLut, SkyFromSpace) {
-  Result c = compare({10.0, 20.0, 2.5e6, 0.0, -60.0, 60.0}, 40.0, 200.0);
+  Result c = compare({10.0, 20.0, 2.5e6, 0.0, -60.0, 60.0}, 40.0, 200.0, true, 180.0);
   EXPECT_GT(c.sky, 100);
   EXPECT_GE(c.psnr, 45.0);
   EXPECT_LE(c.median_rel, 1e-3);
+}
+
+// earth_space's ring (20,000 km up, the limb band 0.23 degrees wide) through the viewer's own
+// table, seen through a 1.5 degree field of view on the limb: its rows span the band, its
+// azimuths follow the sun at the tangent point; in daylight and with the planet's shadow
+// across the ring.
+TEST(GpuCpuLut, FarRingThroughItsOwnTable) {
+  const atmosphere::TableSet& t = *tables();
+  const double alt = 2.0e7, r = t.params.bottom_radius_m + alt;
+  ASSERT_TRUE(atmosphere::space_sky_view(t.params, r, atmosphere::LutSpec{}));
+  // Looking down at the limb: 90 degrees less the limb's angle from the nadir.
+  const double limb_deg = std::asin((t.params.bottom_radius_m + 30e3) / r) * 180.0 / 3.14159265358979;
+  const scene::CameraPose pose{10.0, 20.0, alt, 90.0, -(90.0 - limb_deg), 1.5};
+  for (auto [zenith, azimuth] : {std::pair{40.0, 90.0}, std::pair{100.0, 0.0}}) {
+    Result c = compare(pose, zenith, azimuth);
+    EXPECT_GT(c.sky, 100) << "sun zenith " << zenith;
+    EXPECT_GE(c.psnr, 45.0) << "sun zenith " << zenith;
+    EXPECT_LE(c.median_rel, 1e-3) << "sun zenith " << zenith;
+  }
 }
 
 // Just outside the atmosphere (400 km, the limb band 1.6 degrees wide: space_sky_view) the
@@ -160,8 +185,9 @@ TEST(GpuCpuLut, SkyFromLowOrbitThroughItsOwnTable) {
   const scene::CameraPose pose{10.0, 20.0, 4.0e5, 90.0, -15.0, 60.0};
   const atmosphere::TableSet& t = *tables();
   const double r = t.params.bottom_radius_m + 4.0e5;
-  ASSERT_TRUE(atmosphere::space_sky_view(t.params, r));
-  EXPECT_FALSE(atmosphere::space_sky_view(t.params, t.params.bottom_radius_m + 2.5e6));  // far: marched
+  const atmosphere::LutSpec spec;
+  ASSERT_TRUE(atmosphere::space_sky_view(t.params, r, spec));
+  EXPECT_FALSE(atmosphere::space_sky_view(t.params, t.params.bottom_radius_m + 1e8, spec));  // a ring under 0.1 degrees: marched
   for (double zenith : {40.0, 95.0}) {
     Result c = compare(pose, zenith, 100.0);
     EXPECT_GT(c.sky, 100) << "sun zenith " << zenith;
@@ -201,6 +227,56 @@ TEST(GpuCpuLut, SkyViewRendersOnlyWhenItsInputsChange) {
   EXPECT_EQ(frame().first, 1);
   scene::set_sun_zenith_azimuth(engine, 60.0, 100.0);
   EXPECT_EQ(frame(), std::make_pair(std::int64_t(1), std::int64_t(0)));
+}
+
+// A far viewer's own tables (the sky view of its ring, the volume by azimuth and impact
+// parameter) stay current while it moves within LutSpec::space_redraw_tolerance, and what
+// they then show differs from freshly drawn ones by far less than the method's error
+// against the reference (0.2 % median); a larger move, or a tolerance of 0, redraws them.
+TEST(GpuCpuLut, FarTablesStayCurrentWithinTheTolerance) {
+  test::gl_context().make_current();
+  const scene::CameraPose start{20.0, 10.0, 2.0e7, 180.0, -90.0, 40.0};
+  auto run = [&](double tolerance, const std::vector<scene::CameraPose>& poses) {
+    Engine engine;
+    scene::create_planet(engine, "earth", {true, false});
+    Entity cam = scene::create_camera(engine, poses.front());
+    scene::set_sun_zenith_azimuth(engine, 40.0, 120.0);
+    render::RendererOptions opt;
+    opt.method = render::AtmosphereMethod::lut;
+    opt.force_sphere = true;
+    opt.lut.space_redraw_tolerance = tolerance;
+    render::Renderer r(engine, test::gl_context(), opt);
+    r.set_tables_override(tables());
+    std::vector<std::pair<std::int64_t, std::int64_t>> updates;
+    for (const auto& pose : poses) {
+      scene::set_camera_pose(engine, cam, pose);
+      engine.update(0.0);
+      r.draw(64, 48);
+      const FrameStats& st = engine.last_stats();
+      auto get = [&](const char* n) { return st.counters.count(n) ? st.counters.at(n) : std::int64_t(0); };
+      updates.emplace_back(get("render.sky_view_updates"), get("render.aerial_perspective_updates"));
+    }
+    return std::make_pair(updates, r.read_hdr().rgba);
+  };
+  scene::CameraPose near = start, far = start;
+  near.alt_m += 1000.0;  // 4e-5 of the radius, the sun's zenith angle unchanged
+  far.lat_deg += 0.05;   // the sun's zenith angle at the viewer moves by up to 9e-4 rad
+  using U = std::vector<std::pair<std::int64_t, std::int64_t>>;
+  auto [kept, kept_image] = run(1e-4, {start, near});
+  EXPECT_EQ(kept, (U{{1, 1}, {0, 0}}));
+  auto [fresh, fresh_image] = run(1e-4, {near});
+  ASSERT_EQ(kept_image.size(), fresh_image.size());
+  std::vector<double> rel;
+  for (std::size_t i = 0; i < fresh_image.size(); ++i)
+    if (i % 4 != 3 && fresh_image[i] > 1e-4f) rel.push_back(std::abs(kept_image[i] - fresh_image[i]) / fresh_image[i]);
+  ASSERT_GT(rel.size(), 1000u);
+  std::sort(rel.begin(), rel.end());
+  std::printf("kept tables against fresh ones: median %.2e, p99 %.2e, max %.2e\n", rel[rel.size() / 2],
+              rel[rel.size() * 99 / 100], rel.back());
+  EXPECT_LE(rel[rel.size() / 2], 1e-4);
+  EXPECT_LE(rel[rel.size() * 99 / 100], 2e-3);
+  EXPECT_EQ(run(1e-4, {start, far}).first, (U{{1, 1}, {1, 1}}));
+  EXPECT_EQ(run(0.0, {start, near}).first, (U{{1, 1}, {1, 1}}));
 }
 
 // Switching method changes the image and the frame's reasons.

@@ -31,6 +31,14 @@ struct LutSpec {
   int space_steps = 20;      // the same for the sky seen from outside the atmosphere (one march
                              // per pixel from where the ray enters, its nodes evenly spaced:
                              // lut_uniform_nodes; 12 left it 0.30 % off, BENCHMARKS.md)
+  double space_sky_view_band_deg = 0.1;  // a viewer outside whose limb band (between the top's
+                             // limb and the ground's) is wider than this looks its sky up in a
+                             // table of its own (space_sky_view); narrower rings are marched
+  double space_redraw_tolerance = 1e-4;  // the renderer's tables of a viewer outside the
+                             // atmosphere (its sky view, its volume by azimuth) stay current
+                             // while its radius moves by less than this fraction and the sun's
+                             // zenith angle there by less than this many radians (0: redrawn
+                             // on every change)
   int multiple_scattering_steps = 6;  // the same for the multiple-scattering table's rays
   bool multiple_scattering_shape = true;  // the second order's angular shape (two lookups
                                                // a node; false: Hillaire's isotropic closure, one)
@@ -48,14 +56,15 @@ std::optional<std::string> lut_spec_error(const LutSpec& spec);
 double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude_m);
 
 // Whether a viewer at radius r_m outside the atmosphere gets a sky-view table (its rows then
-// span the rays between the top's limb and the ground's: sky_view_from_space in lut.glsl):
-// when that band is wider than kSpaceSkyViewBandRad as seen from r_m. Farther out it is a thin
-// ring, marched per pixel (LutSpec::space_steps). The rows span the band whatever its width,
-// so the choice is one of cost: at 800 x 600 and 60 degrees a 1 degree band is ~10 pixels
-// wide, so a ring of a thousand pixels marches about as many rays as the table's 96 x 128
-// texels. The renderer and LutEvaluator both ask here.
-constexpr double kSpaceSkyViewBandRad = 1.0 * 3.14159265358979323846 / 180.0;
-bool space_sky_view(const AtmosphereParameters& p, double r_m);
+// span the rays between the top's limb and the ground's, its azimuths follow the sun at the
+// tangent point: sky_view_from_space in lut.glsl): when that band is wider than
+// spec.space_sky_view_band_deg as seen from r_m. Farther out it is a ring under a pixel or two
+// wide, marched per pixel (LutSpec::space_steps). The choice is one of cost: the table is
+// 96 x 128 marches whenever the viewer's radius or the sun's elevation changes; the ring's
+// marches cost every frame, and more than its pixels would (llvmpipe shades 4 x 4 blocks,
+// and a ring two pixels wide fills few of them): earth_space's ring, 0.23 degrees wide, was
+// 5.5 of its 31 ms. The renderer and LutEvaluator both ask here.
+bool space_sky_view(const AtmosphereParameters& p, double r_m, const LutSpec& spec);
 
 // Whether a viewer at radius r_m outside the atmosphere gets the aerial-perspective volume by
 // azimuth and impact parameter (aerial_space_column in lut.glsl; LUT_AERIAL_POLAR) rather than
