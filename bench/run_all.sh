@@ -19,6 +19,7 @@ echo "== the sky view's multiple table: its azimuths against the converged metho
 "$build/bench/atmosphere/bench_sky_view_multiple" --out "$out/sky_view_multiple" --repeat 9
 echo "== the limb's sky from just outside the atmosphere (the space sky-view table) against the reference =="
 bench/atmosphere/limb_rows.py "$build/apps/orrery/orrery" | tee "$out/limb_rows.md"
+bench/atmosphere/limb_rows.py --far "$build/apps/orrery/orrery" | tee -a "$out/limb_rows.md"
 echo "== terrain LOD =="
 "$build/bench/terrain/bench_terrain_lod" earth | tee "$out/terrain_earth.txt"
 "$build/bench/terrain/bench_terrain_lod" mars | tee "$out/terrain_mars.txt"
@@ -30,6 +31,8 @@ echo "== every Figure 4 scene against the exact reference, per pixel (issue 13) 
 "$build/bench/render/bench_figure4_reference" --out "$out/render" --width 120 --height 90
 echo "== the aerial-perspective volume's knobs: error against the reference vs update time =="
 bench/render/aerial_knobs.sh "$build" "$out/render"
+echo "== a moving far viewer: LutSpec::space_redraw_tolerance, its frame time against its error =="
+"$build/bench/render/bench_space_redraw" --out "$out/render" --frames 30 | tee "$out/render/space_redraw.md"
 echo "== the Figure 4 frame with every method (lut twice, none, tables; ORRERY_OLD=binary for a side-by-side) =="
 bench/render/frame_table.sh "$build/apps/orrery/orrery" "${ORRERY_OLD:-$build/apps/orrery/orrery}" | tee "$out/render/frame_table.md"
 echo "== drawing into a host framebuffer (issue 17) =="

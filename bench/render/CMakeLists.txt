@@ -1,4 +1,4 @@
-foreach(b bench_table1 bench_table2 bench_host_target bench_figure4_reference)
+foreach(b bench_table1 bench_table2 bench_host_target bench_figure4_reference bench_space_redraw)
   add_executable(${b} ${b}.cpp)
   target_link_libraries(${b} PRIVATE orrery::render orrery::core)
   orrery_warnings(${b})
