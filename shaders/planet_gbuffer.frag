@@ -2,7 +2,8 @@
 // Planet pass of the deferred (lut) frame: what lighting needs and nothing else, so the
 // atmosphere is shaded once per pixel afterwards (lut_shade.frag) and hidden terrain
 // costs only this: the camera-relative surface point (curvature-corrected) with n . sun,
-// and the albedo with the planet flag (the target is cleared to 0 where no planet is).
+// and the albedo with a planet flag (1; the targets are not cleared, so elsewhere they hold
+// an older frame's values: lut_shade.frag reads them only where the stencil marks a planet).
 // The smooth reference sphere where the mesh left ground uncovered (depth at infinity) is
 // filled in two full-screen steps, neither writing depth:
 //  - GBUFFER_SPHERE_MASK: the ray-sphere test alone, with late fragment tests (an early

@@ -510,11 +510,10 @@ struct Renderer::Impl {
     // The lut method shades once per pixel: this pass only fills the G-buffer (lut_shade.frag
     // lights it), with the view's uniforms alone.
     const bool deferred = mode == AtmosphereMethod::lut;
-    if (deferred) {
-      glBindFramebuffer(GL_FRAMEBUFFER, gbuffer_fbo.id());
-      const float no_planet[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-      glClearNamedFramebufferfv(gbuffer_fbo.id(), GL_COLOR, 1, no_planet);
-    }
+    // The G-buffer is not cleared: the shade pass reads it only where the stencil marks a
+    // planet pixel, and every such pixel was written this frame (a clear of the albedo target
+    // was 1 ms of every lut frame on llvmpipe, the Alps and earth_space alike).
+    if (deferred) glBindFramebuffer(GL_FRAMEBUFFER, gbuffer_fbo.id());
     const AtmosphereMethod program_mode = deferred ? AtmosphereMethod::none : mode;
     if (deferred) {  // stencil 1 where a planet fragment lands (the shade passes select by it)
       glEnable(GL_STENCIL_TEST);
