@@ -861,8 +861,10 @@ float sky_view_texel_mu(float r, float h, int j) {
 // phi (A = cos(gamma) mu_s, B = sin(gamma) sqrt(1 - mu_s^2), gamma the angle at the planet's
 // centre from the viewer to the tangent point: cos(gamma) = p / r = sqrt(1 - mu^2)), crowded
 // where s crosses the ground's shadow at the tangent altitude t, s0 = -sqrt(2 t / rb):
-// x = (G(1) - G(cos phi)) / (G(1) - G(-1)), G = asinh((s - s0) / kSkyViewSpaceShadowWidth).
-// There the ring's light falls by orders of magnitude within a few degrees of azimuth,
+// x = (G(1) - G(cos phi)) / (G(1) - G(-1)) (G of s - s0, sky_view_space_g: asinh with width
+// kSkyViewSpaceShadowWidth on the lit side; even, width kSkyViewSpaceShadeWidth, over the
+// shadow's first kSkyViewSpaceShadeDepth, whose light comes from the ray's flanks and whose
+// logarithm is about quadratic in s; coarse beyond). There the ring's light falls by orders of magnitude within a few degrees of azimuth,
 // wherever the shadow cuts the ring (by the angle from the sun the texels were 3-4 degrees
 // apart there; a dim pixel beside the edge came out 40-90 % off). Away from the edge the
 // radiance is smooth in cos phi. A sun at the viewer's zenith or nadir (B = 0) has no
@@ -929,12 +931,6 @@ LutScattering sky_view_march(float r, float h, float mu_s, int i, int j, int n, 
   }
   return lut_march(r, h, mu, mu_s, nu, -1.0f, source);
 }
-// The single-scattering tables' texel (sky_view_rayleigh, sky_view_mie), and the multiple
-// table's (sky_view_multiple: its own azimuths, the same rows). The multiple part changes
-// slowly with the azimuth (the second order's shape is a sum of low Legendre terms): at half
-// of the single tables' azimuths it was as it was, at a quarter (the default, 24 of 96) it
-// moves by a tenth of a point of median or less, for a quarter of the multiple part's
-// lookups (BENCHMARKS.md, "The sky view's multiple table at its own azimuths").
 // What a texel of row j stores (sky_view_space_encode from space, else the values).
 LutScattering sky_view_stored(LutScattering s, float r, float h, int j) {
   if (!sky_view_from_space(h)) return s;
@@ -944,6 +940,12 @@ LutScattering sky_view_stored(LutScattering s, float r, float h, int j) {
   s.multiple = sky_view_space_encode(s.multiple, chord);
   return s;
 }
+// The single-scattering tables' texel (sky_view_rayleigh, sky_view_mie), and the multiple
+// table's (sky_view_multiple: its own azimuths, the same rows). The multiple part changes
+// slowly with the azimuth (the second order's shape is a sum of low Legendre terms): at half
+// of the single tables' azimuths it was as it was, at a quarter (the default, 24 of 96) it
+// moves by a tenth of a point of median or less, for a quarter of the multiple part's
+// lookups (BENCHMARKS.md, "The sky view's multiple table at its own azimuths").
 LutScattering sky_view_texel(float r, float h, float mu_s, int i, int j) {
   return sky_view_stored(sky_view_march(r, h, mu_s, i, j, sky_view_size.x, kLutSourceSunSingle), r, h, j);
 }
