@@ -166,15 +166,16 @@ vec3 sky_pixel(vec3 dir) {
   vec3 rayleigh = textureLod(sky_view_rayleigh, uv, 0.0).rgb, mie = textureLod(sky_view_mie, uv, 0.0).rgb;
 #ifndef LUT_VIEWER_INSIDE
   // (A viewer outside the atmosphere: the table's from-space values, sky_view_value.)
-  rayleigh = sky_view_value(rayleigh, r, u_camera_altitude_m, mu);
-  mie = sky_view_value(mie, r, u_camera_altitude_m, mu);
+  float chord = sky_view_space_chord(r, mu);
+  rayleigh = sky_view_value(rayleigh, u_camera_altitude_m, chord);
+  mie = sky_view_value(mie, u_camera_altitude_m, chord);
 #endif
   vec3 radiance = rayleigh * lut_rayleigh_phase(nu) + mie * lut_mie_phase(nu);
 #ifndef LUT_NO_MULTIPLE_SCATTERING
   if (atmosphere_multiple_scattering_on != 0) {
     vec3 multiple = textureLod(sky_view_multiple, sky_view_multiple_uv(uv), 0.0).rgb;
 #ifndef LUT_VIEWER_INSIDE
-    multiple = sky_view_value(multiple, r, u_camera_altitude_m, mu);
+    multiple = sky_view_value(multiple, u_camera_altitude_m, chord);
 #endif
     radiance += multiple;
   }

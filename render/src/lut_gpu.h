@@ -1,12 +1,12 @@
 #pragma once
-#include <algorithm>
-#include <cmath>
 // GPU side of the lut method (atmosphere/lut.h, shaders/atmosphere/lut.glsl): the
 // multiple-scattering table (built on the CPU from the planet's transmittance table when
 // its key changes, then uploaded) and the per-frame sky-view table, rendered by a fragment
 // pass only when the viewer's altitude, the sun or the tables changed, and the per-frame
 // aerial-perspective volume (froxels: screen x depth slices), rendered slice by slice
 // only when the view, the sun or the tables changed. Binds lut.glsl's uniforms and textures.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 
@@ -54,7 +54,7 @@ class LutGpu {
   // Whether the sky-view table is current for that viewer and sun (update_sky_view would
   // draw nothing): the caller need not bind its programs.
   // From space a table drawn for a viewer within LutSpec::space_redraw_tolerance (its
-  // radius, relative, and the sun's cosine) is current too (space_close).
+  // radius, relative, and the sun's zenith angle) is current too (space_close).
   bool sky_view_current(double r_m, double mu_s) const {
     if (sky_tables_key_ != ms_key_ || sky_shape_ != shape_) return false;
     if (r_m == sky_r_ && mu_s == sky_mu_s_) return true;

@@ -1024,20 +1024,22 @@ vec2 sky_view_multiple_uv(vec2 uv) {
   float x = (uv.x - 0.5f / n) / (1.0f - 1.0f / n);  // texel_coord's inverse: sqrt(phi / pi)
   return vec2(texel_coord(x, sky_view_multiple_size.x), uv.y);
 }
-// A fetched texel's value (sky_view_space_decode from space).
-vec3 sky_view_value(vec3 stored, float r, float h, float mu) {
-  return sky_view_from_space(h) ? sky_view_space_decode(stored, sky_view_space_chord(r, mu)) : stored;
+// A fetched texel's value for a viewer at altitude h (sky_view_space_decode from space, with
+// the ray's chord: sky_view_space_chord, computed once per ray for its three tables).
+vec3 sky_view_value(vec3 stored, float h, float chord) {
+  return sky_view_from_space(h) ? sky_view_space_decode(stored, chord) : stored;
 }
 AtmosphereScattering sky_view_lookup(float r, float h, float mu, float mu_s, float nu) {
   vec2 uv = sky_view_uv(r, h, mu, mu_s, nu);
+  float chord = sky_view_space_chord(r, mu);
   AtmosphereScattering s;
-  s.rayleigh = sky_view_value(vec3(textureLod(sky_view_rayleigh, uv, 0.0f)), r, h, mu) * lut_rayleigh_phase(nu);
-  s.mie = sky_view_value(vec3(textureLod(sky_view_mie, uv, 0.0f)), r, h, mu) * lut_mie_phase(nu);
+  s.rayleigh = sky_view_value(vec3(textureLod(sky_view_rayleigh, uv, 0.0f)), h, chord) * lut_rayleigh_phase(nu);
+  s.mie = sky_view_value(vec3(textureLod(sky_view_mie, uv, 0.0f)), h, chord) * lut_mie_phase(nu);
   return s;
 }
 vec3 sky_view_multiple_lookup(float r, float h, float mu, float mu_s, float nu) {
-  return sky_view_value(vec3(textureLod(sky_view_multiple, sky_view_multiple_uv(sky_view_uv(r, h, mu, mu_s, nu)), 0.0f)),
-                        r, h, mu);
+  vec2 uv = sky_view_multiple_uv(sky_view_uv(r, h, mu, mu_s, nu));
+  return sky_view_value(vec3(textureLod(sky_view_multiple, uv, 0.0f)), h, sky_view_space_chord(r, mu));
 }
 
 // ---- Aerial perspective: depth slices ----
