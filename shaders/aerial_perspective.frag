@@ -10,6 +10,12 @@
 // the slices before it hold. Stored with imageStore: Rayleigh and Mie without phase
 // (applied per pixel), multiple scattering, and the optical depth's r, g, b in the alphas;
 // a layer of three 2D-array targets per slice.
+// With LUT_AERIAL_BAND (a viewer outside the atmosphere) the volume is the terminator band's
+// own: screen columns a few pixels apart (LutSpec::aerial_band_pixels), their values
+// logarithms as from afar, and only the columns within one column of a ground point in the
+// band (footprint_in_band) are marched; every column stores whether its centre ray meets
+// the ground, whether it was marched and the sun's cosine at its ground point, for the shade
+// pass's LUT_SHADE_BAND_MASK.
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
 #include "atmosphere/lut.glsl"
@@ -22,6 +28,24 @@ layout(binding = 1, rgba32f) uniform writeonly image2DArray aerial_mie_out;
 layout(binding = 2, rgba32f) uniform writeonly image2DArray aerial_multiple_out;
 // The footprint's cell named by this column (common/footprint.glsl; read from space).
 layout(binding = 3, rgba32f) uniform writeonly image2D aerial_footprint_out;
+#ifdef LUT_AERIAL_BAND
+// A band column's centre ray: whether it meets the ground (x: 1 or 0) and the sun's cosine
+// at that ground point (y): the screen's (footprint_column), or by azimuth and impact
+// parameter, where the lower half meets the ground by construction.
+vec2 band_column(ivec2 ij, float r, float mu_s) {
+#ifdef LUT_AERIAL_POLAR
+  if (ij.y < 0 || ij.y >= u_aerial_size.y / 2) return vec2(0.0);
+  int n = u_aerial_size.x - 1;
+  int i = ij.x < 0 ? -ij.x : (ij.x > n ? 2 * n - ij.x : ij.x);  // azimuths beyond 0 and pi: mirrored
+  vec2 column = aerial_space_column(i, ij.y, u_aerial_size.xy, r, mu_s);
+  float rb = atmosphere_bottom_radius_m;
+  float d = max(-r * column.x - safe_sqrt(r * r * column.x * column.x - (r - rb) * (r + rb)), 0.0);
+  return vec2(1.0, clamp_cosine((r * mu_s + d * column.y) / rb));
+#else
+  return footprint_column(ij, u_aerial_size.xy);
+#endif
+}
+#endif
 void main() {
   ivec2 froxel = ivec2(gl_FragCoord.xy);
   float r = length(u_camera_position);
@@ -38,7 +62,20 @@ void main() {
   float nu = dot(dir, u_sun_direction);
   AtmosphereRay v = viewer_at_boundary(r, dot(up, dir), mu_s, nu, -1.0);
 #endif
-#ifndef LUT_AERIAL_POLAR
+#ifdef LUT_AERIAL_BAND
+  // Marched only near the band: where it or one of its eight neighbours has its ground point
+  // in it (a pixel's lookup blends the four columns around it, and at least one of those
+  // lies in the band wherever the pixel does).
+  bool needed = false;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      vec2 col = band_column(froxel + ivec2(dx, dy), r, mu_s);
+      if (col.x > 0.5 && footprint_in_band(atmosphere_bottom_radius_m, col.y)) needed = true;
+    }
+  vec2 own = band_column(froxel, r, mu_s);
+  imageStore(aerial_footprint_out, froxel, vec4(own.x, needed && v.outside ? 1.0 : 0.0, own.y, 0.0));
+  if (!needed || !v.outside) return;
+#elif !defined(LUT_AERIAL_POLAR)
   // A viewer outside the atmosphere: the column starts where its ray enters (v), the
   // footprint's cell tells the shade pass where the volume cannot shade the ground (by
   // azimuth and impact parameter the shade pass tests the pixel's own ground point).
@@ -65,7 +102,7 @@ void main() {
     }
     t = next;
     ivec3 at = ivec3(froxel, k);
-#ifdef LUT_AERIAL_POLAR
+#if defined(LUT_AERIAL_POLAR) || defined(LUT_AERIAL_BAND)
     imageStore(aerial_rayleigh_out, at, vec4(aerial_space_encode(s.rayleigh), s.optical_depth.r));
     imageStore(aerial_mie_out, at, vec4(aerial_space_encode(s.mie), s.optical_depth.g));
     imageStore(aerial_multiple_out, at, vec4(aerial_space_encode(s.multiple), s.optical_depth.b));

@@ -23,15 +23,25 @@
 //    sphere included): the same ground, with one march along the pixel's own segment.
 // Effects the frame does not have are compiled out: LUT_NO_MULTIPLE_SCATTERING (single
 // scattering only) removes every multiple-scattering lookup.
-#if !defined(LUT_SHADE_SPACE_MASK) && !defined(LUT_SHADE_FOOTPRINT)  // masks: discard before the stencil write
+#if !defined(LUT_SHADE_SPACE_MASK) && !defined(LUT_SHADE_FOOTPRINT) && !defined(LUT_SHADE_BAND_MASK)  // masks: discard before the stencil write
 layout(early_fragment_tests) in;
 #endif
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
 #include "atmosphere/lut.glsl"
 uniform float u_camera_altitude_m;  // above the atmosphere's bottom, computed in double
-#ifdef LUT_SHADE_FOOTPRINT
-uniform sampler2D aerial_footprint;  // the footprint's cells (common/footprint.glsl)
+#if defined(LUT_SHADE_FOOTPRINT) || defined(LUT_SHADE_BAND_MASK)
+#include "common/footprint.glsl"
+// The footprint's cells (common/footprint.glsl); with LUT_SHADE_BAND_MASK the band volume's
+// columns: x = its centre ray meets the ground, y = it was marched, z = the sun's cosine at
+// its ground point.
+uniform sampler2D aerial_footprint;
+uniform float u_aerial_band_cell_span;  // LutSpec::aerial_band_cell_span
+#endif
+// The volume's values are logarithms from afar (by azimuth and impact parameter) and in the
+// terminator's band (aerial_space_encode).
+#if defined(LUT_AERIAL_POLAR) || defined(LUT_AERIAL_BAND)
+#define LUT_AERIAL_LOG 1
 #endif
 uniform float u_aerial_depth_m;
 uniform ivec3 u_aerial_size;
@@ -44,7 +54,7 @@ layout(location = 0) out vec4 out_radiance;
 #include "common/tonemap.glsl"  // the display colour too (the fused tone map)
 #endif
 
-#if defined(LUT_SHADE_VOLUME) || defined(LUT_SHADE_FOOTPRINT)
+#if defined(LUT_SHADE_VOLUME) || defined(LUT_SHADE_FOOTPRINT) || defined(LUT_SHADE_BAND_MASK)
 // Where the volume holds the segment to a surface point in direction dir: the screen
 // position of dir itself, not the pixel's. The G-buffer's point is moved radially off the
 // pixel's ray (common/surface.glsl: a coarse mesh's chords sag below the sphere), by up to
@@ -80,8 +90,8 @@ LutScattering aerial_slice(vec2 uv, int k) {
   vec4 a = textureLod(aerial_rayleigh, at, 0.0);
   vec4 b = textureLod(aerial_mie, at, 0.0);
   vec4 c = textureLod(aerial_multiple, at, 0.0);
-#ifdef LUT_AERIAL_POLAR
-  s.rayleigh = aerial_space_decode(a.rgb);  // by azimuth and impact parameter: logarithms
+#ifdef LUT_AERIAL_LOG
+  s.rayleigh = aerial_space_decode(a.rgb);  // by azimuth and impact parameter, or the band: logarithms
   s.mie = aerial_space_decode(b.rgb);
   s.multiple = aerial_space_decode(c.rgb);
 #else
@@ -203,22 +213,15 @@ void main() {
   vec3 rel = texelFetch(u_gbuffer_position, px, 0).xyz;
 #ifdef LUT_AERIAL_POLAR
   // Columns by azimuth and impact parameter never straddle the limb (aerial_space_uv). The
-  // pixel's own ground point with the sun within kTerminatorBand of its horizon (its sun
-  // cosine, ~8.6 degrees) marches: there the in-scatter changes faster than the columns
-  // follow (the night side's falls by orders of magnitude within a column). Against the
-  // exact reference this is as good as the cells' test below (earth_space ground p99 1.5 %,
-  // South America 2.1 %, Mars 5.2 %) and marks fewer pixels; +-0.1 left earth_space 18 %.
-  // In a denser atmosphere the sun's transmittance falls steeply further from the
-  // terminator, and the in-scatter with it: the band widens to where the ground's sun
-  // transmittance is under kTerminatorTransmittance in any channel (for Earth's air at sea
-  // level that is within the band already: 0.1 at mu_s ~ 0.12).
-  const float kTerminatorBand = 0.15, kTerminatorTransmittance = 0.1;
+  // pixel's own ground point in the terminator's band (footprint_in_band: the sun within
+  // 0.15 of its horizon, or a low sun transmittance) is marked: there the in-scatter changes
+  // faster than the columns follow (the night side's falls by orders of magnitude within a
+  // column). Against the exact reference this is as good as the cells' test below
+  // (earth_space ground p99 1.5 %, South America 2.1 %, Mars 5.2 %) and marks fewer pixels;
+  // +-0.1 left earth_space 18 %.
   vec3 ground = u_camera_position + rel;
   float r_g = length(ground);
-  float mu_s_ground = dot(ground, u_sun_direction) / r_g;
-  vec3 t_sun = transmittance_to_top(clamp_radius(r_g), mu_s_ground);
-  bool march = mu_s_ground > -kTerminatorBand &&
-               (mu_s_ground < kTerminatorBand || min(t_sun.x, min(t_sun.y, t_sun.z)) < kTerminatorTransmittance);
+  bool march = footprint_in_band(r_g, dot(ground, u_sun_direction) / r_g);
 #else
   // Where the four froxels the lookup blends disagree with the pixel on meeting the bottom
   // sphere (the limb), or where their ground points touch the terminator (the sun within
@@ -238,6 +241,30 @@ void main() {
   bool march = (hits ? cell.y < 0.5 : cell.x > 0.5) || cell.z > 0.5;
 #endif
   if (!march) discard;
+  out_radiance = vec4(0.0);
+#elif defined(LUT_SHADE_BAND_MASK)
+  // From space, after LUT_SHADE_FOOTPRINT: of the pixels it marked (stencil 2) those the
+  // band's volume cannot shade go on to the march (2 -> 3): where its ray misses the bottom
+  // sphere (the limb), or one of the four band columns its lookup blends misses the ground
+  // or was not marched (common/footprint.glsl's footprint_in_band, widened by a column), or
+  // their ground points lie too far apart for the blend: their sun cosines span more than
+  // LutSpec::aerial_band_cell_span (towards the limb a few pixels cover hundreds of km).
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec3 rel = texelFetch(u_gbuffer_position, px, 0).xyz;
+  float d = length(rel);
+  float r = length(u_camera_position);
+  float cq = r * r - atmosphere_bottom_radius_m * atmosphere_bottom_radius_m;
+  vec3 dir = rel / max(d, 1e-6);
+  float bp = dot(u_camera_position, dir);
+  bool hits = cq <= 0.0 || (bp < 0.0 && bp * bp >= cq);
+  vec2 f = aerial_uv(dir, hits) * vec2(u_aerial_size.xy) - 0.5;
+  ivec2 i0 = clamp(ivec2(floor(f)), ivec2(0), u_aerial_size.xy - 1);
+  ivec2 i1 = min(i0 + 1, u_aerial_size.xy - 1);
+  vec4 c00 = texelFetch(aerial_footprint, i0, 0), c10 = texelFetch(aerial_footprint, ivec2(i1.x, i0.y), 0);
+  vec4 c01 = texelFetch(aerial_footprint, ivec2(i0.x, i1.y), 0), c11 = texelFetch(aerial_footprint, i1, 0);
+  vec3 lo = min(min(c00.xyz, c10.xyz), min(c01.xyz, c11.xyz));
+  float hi = max(max(c00.z, c10.z), max(c01.z, c11.z));
+  if (hits && lo.x > 0.5 && lo.y > 0.5 && hi - lo.z <= u_aerial_band_cell_span) discard;
   out_radiance = vec4(0.0);
 #elif defined(LUT_SHADE_SPACE_MASK)
   // From space: marks (stencil) the sky pixels whose ray meets the atmosphere, so that only

@@ -23,7 +23,8 @@ const char* kUsage =
     "usage: orrery render --out DIR [--scene NAME|all] [--width W] [--height H]\n"
     "                     [--method tables|lut|raymarch-fragment|raymarch-vertex|none]\n"
     "                     [--view-samples N] [--light-samples N] [--sphere] [--frames N]\n"
-    "                     [--aerial volume|march] [--ms-shape on|off] [--passes] [--data-path DIR]\n"
+    "                     [--aerial volume|march] [--ms-shape on|off] [--band-pixels N]\n"
+    "                     [--passes] [--data-path DIR]\n"
     "                     [--list]\n"
     "Renders the paper's Figure 4 views headlessly (EGL, no display needed) to DIR/NAME.png\n"
     "(default all, 800x600) and prints precompute, per-pass and per-frame times.\n"
@@ -32,6 +33,8 @@ const char* kUsage =
     "--aerial (lut): the aerial perspective from the per-frame froxel volume (default) or one\n"
     "march per planet pixel. --ms-shape (lut): off = Hillaire's isotropic multiple scattering\n"
     "(one table lookup a node) instead of the second order's angular shape (default on).\n"
+    "--band-pixels N (lut, from space): the terminator band's own volume, a column every N\n"
+    "pixels (default 4; 0: the band's pixels marched one by one).\n"
     "sky_ms is the sky pass, or with lut the per-frame tables and the\n"
     "shade pass (sky and planet lit once per pixel); planet_ms the planet pass;\n"
     "tonemap_ms the tone map pass, 0 where the frame's last pass tone maps its own pixels\n"
@@ -42,7 +45,7 @@ const char* kUsage =
 
 int run_render(const std::vector<std::string>& argv) {
   Args args(argv, {"out", "scene", "width", "height", "data-path", "method", "view-samples", "light-samples", "frames",
-                         "aerial", "ms-shape"},
+                         "aerial", "ms-shape", "band-pixels"},
             {"list", "sphere", "passes"});
   if (args.help()) {
     std::fputs(kUsage, stdout);
@@ -83,6 +86,8 @@ int run_render(const std::vector<std::string>& argv) {
   if (ms_shape != "on" && ms_shape != "off")
     throw UsageError{"--ms-shape '" + ms_shape + "' is not one of on, off"};
   options.lut.multiple_scattering_shape = ms_shape == "on";
+  options.lut.aerial_band_pixels =
+      static_cast<int>(args.integer("band-pixels", atmosphere::LutSpec{}.aerial_band_pixels, 0, 64));
   options.force_sphere = args.flag("sphere");
   options.view_samples = static_cast<int>(args.integer("view-samples", 32, 1, 4096));
   options.light_samples = static_cast<int>(args.integer("light-samples", 8, 1, 4096));

@@ -84,11 +84,18 @@ std::optional<std::string> lut_spec_error(const LutSpec& s) {
                        range("multiple_scattering_steps", s.multiple_scattering_steps, 2, 1024),
                        range("aerial_slices", s.aerial_slices, 1, 1024),
                        range("aerial_width", s.aerial_width, 2, 1024), range("aerial_height", s.aerial_height, 2, 1024),
-                       range("aerial_steps", s.aerial_steps, 2, 1024)})
+                       range("aerial_steps", s.aerial_steps, 2, 1024),
+                       range("aerial_band_pixels", s.aerial_band_pixels, 0, 64),
+                       range("aerial_band_slices", s.aerial_band_slices, 1, 256),
+                       range("aerial_band_azimuths", s.aerial_band_azimuths, 2, 4096),
+                       range("aerial_band_rows", s.aerial_band_rows, 4, 4096)})
     if (problem) return problem;
   if (!(s.space_redraw_tolerance >= 0.0 && s.space_redraw_tolerance <= 0.01))
     return "lut.space_redraw_tolerance = " + std::to_string(s.space_redraw_tolerance) +
            " is outside [0, 0.01] (a fraction of the viewer's radius, and radians of the sun's zenith angle)";
+  if (!(s.aerial_band_cell_span >= 0.0 && s.aerial_band_cell_span <= 2.0))
+    return "lut.aerial_band_cell_span = " + std::to_string(s.aerial_band_cell_span) +
+           " is outside [0, 2] (the sun cosines' span over a band cell; 0: every band pixel marched)";
   if (!(s.space_sky_view_band_deg >= 0.0 && s.space_sky_view_band_deg <= 180.0))
     return "lut.space_sky_view_band_deg = " + std::to_string(s.space_sky_view_band_deg) +
            " is outside [0, 180] (degrees; 0: every viewer outside the atmosphere gets the table, 180: none)";
@@ -112,6 +119,23 @@ bool space_sky_view(const AtmosphereParameters& p, double r_m, const LutSpec& sp
 bool aerial_perspective_polar(const AtmosphereParameters& p, double r_m) {
   if (p.empty() || !(r_m > p.top_radius_m)) return false;
   return std::asin(p.top_radius_m / r_m) <= kAerialPolarMaxRad;
+}
+
+bool terminator_band_in_view(const AtmosphereParameters& p, const glm::dvec3& cam_m, const glm::dvec3& sun_dir) {
+  const double r = std::sqrt(cam_m.x * cam_m.x + cam_m.y * cam_m.y + cam_m.z * cam_m.z);
+  const double s = std::sqrt(sun_dir.x * sun_dir.x + sun_dir.y * sun_dir.y + sun_dir.z * sun_dir.z);
+  if (p.empty() || !(r > p.bottom_radius_m) || !(s > 0.0)) return false;
+  const double pi = 3.14159265358979323846;
+  const double cap = std::acos(p.bottom_radius_m / r);
+  const double theta = std::acos(clamp_cosine((cam_m.x * sun_dir.x + cam_m.y * sun_dir.y + cam_m.z * sun_dir.z) / (r * s)));
+  const double c_min = std::cos(std::min(theta + cap, pi)), c_max = std::cos(std::max(theta - cap, 0.0));
+  if (!(c_max > -kTerminatorBandCosine)) return false;
+  if (c_min < kTerminatorBandCosine) return true;
+  // The transmittance rises with the sun's cosine: the cap's lowest sun is the band's test.
+  ReferenceOptions coarse;
+  coarse.rel_tol = 1e-4;
+  const Rgb t = ReferenceIntegrator(p, coarse).transmittance_to_top(p.bottom_radius_m, c_min);
+  return std::min(t.x, std::min(t.y, t.z)) < kTerminatorBandTransmittance;
 }
 
 std::uint64_t multiple_scattering_key(const AtmosphereParameters& p, const TransmittanceTable& transmittance,

@@ -6,6 +6,9 @@
 // (on the sphere) plus the ground's reflection of the attenuated sun.
 // Usage: bench_figure4_reference [--width W --height H] [--out DIR] [--scene NAME]
 // [--aerial-width N --aerial-height N --aerial-slices N --aerial-steps N] (the volume's
+// [--band-pixels N --band-slices N --band-span-1e4 N] (from space the terminator band's volume:
+// a column every N pixels; its slices; the sun cosines' span over a cell that a pixel still
+// blends, in 1e-4; "band update ms", its redraw)
 // [--alt-km N --pitch-down-deg N --fov-deg N --sun-zenith-deg N] (a scene's pose changed: its
 // camera that high, looking that far down, with that field of view, the sun that far from
 // the zenith; with --scene, e.g.
@@ -46,6 +49,7 @@ namespace {
 
 struct Errors {
   std::vector<double> sky, ground;
+  double band_update_ms = -1.0;  // the terminator band's volume (from space, where drawn)
   double volume_update_ms = -1.0;  // the aerial-perspective volume's update (median), lut with the volume
   double sky_view_update_ms = -1.0;  // the sky-view table's (median), where the frame draws one
 };
@@ -67,6 +71,9 @@ atmosphere::LutSpec lut_spec(const bench::BenchArgs& args) {
   spec.space_steps = args.extra.at("space-steps");
   spec.steps = args.extra.at("steps");
   spec.space_sky_view_band_deg = 1e-3 * args.extra.at("space-band-mdeg");
+  spec.aerial_band_pixels = args.extra.at("band-pixels");
+  spec.aerial_band_slices = args.extra.at("band-slices");
+  spec.aerial_band_cell_span = 1e-4 * args.extra.at("band-span-1e4");
   return spec;
 }
 
@@ -142,12 +149,14 @@ Errors measure(render::GlContext& ctx, const scene::SceneDescription& s, render:
     // What the volume's size and steps cost: its update (independent of the image size),
     // redrawn each frame by lowering the sun by a hundredth of a degree (from space the volume
     // depends on the viewer's radius and the sun's elevation alone: an azimuth redraws nothing).
-    std::vector<double> ms, sky_ms;
+    std::vector<double> ms, sky_ms, band_ms;
     for (int i = 1; i <= 5; ++i) {
       scene::set_sun_zenith_azimuth(engine, s.sun_zenith_deg + 0.01 * i, s.sun_azimuth_deg);
       r.draw(w, h);
       if (auto it = r.timings().cpu_ms.find("aerial_perspective"); it != r.timings().cpu_ms.end())
         ms.push_back(it->second);
+      if (engine.last_stats().counters.count("render.aerial_band_updates"))
+        band_ms.push_back(r.timings().cpu_ms.at("aerial_band"));
       if (engine.last_stats().counters.count("render.sky_view_updates"))  // the sun moved: redrawn
         sky_ms.push_back(r.timings().cpu_ms.at("sky_view"));
     }
@@ -155,6 +164,8 @@ Errors measure(render::GlContext& ctx, const scene::SceneDescription& s, render:
     if (!ms.empty()) out.volume_update_ms = ms[ms.size() / 2];
     std::sort(sky_ms.begin(), sky_ms.end());
     if (!sky_ms.empty()) out.sky_view_update_ms = sky_ms[sky_ms.size() / 2];
+    std::sort(band_ms.begin(), band_ms.end());
+    if (!band_ms.empty()) out.band_update_ms = band_ms[band_ms.size() / 2];
   }
   return out;
 }
@@ -169,7 +180,9 @@ int main(int argc, char** argv) {
   args.extra = {{"aerial-width", spec.aerial_width}, {"aerial-height", spec.aerial_height},
                 {"aerial-slices", spec.aerial_slices}, {"aerial-steps", spec.aerial_steps},
                 {"space-steps", spec.space_steps}, {"steps", spec.steps},
-                {"space-band-mdeg", static_cast<int>(std::lround(1e3 * spec.space_sky_view_band_deg))}, {"alt-km", 0}, {"pitch-down-deg", 0}, {"fov-deg", 0}, {"sun-zenith-deg", 0}};  // 0: the scene's own
+                {"space-band-mdeg", static_cast<int>(std::lround(1e3 * spec.space_sky_view_band_deg))},
+                {"band-pixels", spec.aerial_band_pixels}, {"band-slices", spec.aerial_band_slices},
+                {"band-span-1e4", static_cast<int>(std::lround(1e4 * spec.aerial_band_cell_span))}, {"alt-km", 0}, {"pitch-down-deg", 0}, {"fov-deg", 0}, {"sun-zenith-deg", 0}};  // 0: the scene's own
   args.accepts_scene = true;
   args.parse(argc, argv);
   if (!args.scene.empty() && !scene::find_paper_scene(args.scene)) {
@@ -192,12 +205,12 @@ int main(int argc, char** argv) {
   auto ctx = render::GlContext::create_headless();
   std::string csv =
       "scene,method,sky_pixels,sky_median,sky_p99,ground_pixels,ground_median,ground_p99,volume_update_ms,"
-      "sky_view_update_ms\n";
+      "sky_view_update_ms,band_update_ms\n";
   std::printf("# Figure 4 against the single-scattering reference, %dx%d, smooth sphere (%s)\n\n", w, h,
               ctx->renderer().c_str());
   std::printf("| scene | method | sky median %% | sky p99 %% | ground median %% | ground p99 %% | volume update ms | "
-              "sky view update ms |\n"
-              "|---|---|---|---|---|---|---|---|\n");
+              "sky view update ms | band update ms |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& s : scene::paper_scenes())
     for (int k = 0; k < 3 && args.wants(s.name); ++k) {
       // lut with its aerial-perspective volume (the default), lut with a march per planet
@@ -212,16 +225,17 @@ int main(int argc, char** argv) {
       Errors e = measure(*ctx, posed, m, k == 0, w, h, args);
       const double sm = 100 * quantile(e.sky, 0.5), s99 = 100 * quantile(e.sky, 0.99);
       const double gm = 100 * quantile(e.ground, 0.5), g99 = 100 * quantile(e.ground, 0.99);
-      char update[32] = "-", sky_update[32] = "-";
+      char update[32] = "-", sky_update[32] = "-", band_update[32] = "-";
+      if (e.band_update_ms >= 0.0) std::snprintf(band_update, sizeof band_update, "%.2f", e.band_update_ms);
       if (e.volume_update_ms >= 0.0) std::snprintf(update, sizeof update, "%.2f", e.volume_update_ms);
       if (e.sky_view_update_ms >= 0.0) std::snprintf(sky_update, sizeof sky_update, "%.2f", e.sky_view_update_ms);
-      std::printf("| %s | %s | %.3f | %.2f | %.3f | %.2f | %s | %s |\n", s.name.c_str(), name, sm, s99, gm, g99, update,
-                  sky_update);
+      std::printf("| %s | %s | %.3f | %.2f | %.3f | %.2f | %s | %s | %s |\n", s.name.c_str(), name, sm, s99, gm, g99,
+                  update, sky_update, band_update);
       std::fflush(stdout);
       char row[256];
-      std::snprintf(row, sizeof row, "%s,%s,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%.4g,%.4g\n", s.name.c_str(), name,
+      std::snprintf(row, sizeof row, "%s,%s,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%.4g,%.4g,%.4g\n", s.name.c_str(), name,
                     e.sky.size(), sm / 100, s99 / 100, e.ground.size(), gm / 100, g99 / 100, e.volume_update_ms,
-                    e.sky_view_update_ms);
+                    e.sky_view_update_ms, e.band_update_ms);
       csv += row;
     }
   std::ofstream(out / "figure4_reference.csv") << csv;

@@ -130,6 +130,71 @@ bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialV
   return true;
 }
 
+bool LutGpu::update_aerial_band(const gl::Program& program, const AerialView& v, int width, int height,
+                                const glm::ivec4& scissor, int steps) {
+  const glm::ivec2 size = aerial_band_size(width, height, v.polar);
+  if (size != band_size_) {
+    band_fbo_ = gl::make_framebuffer();  // no attachments, as the volume's
+    glNamedFramebufferParameteri(band_fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, size.x);
+    glNamedFramebufferParameteri(band_fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, size.y);
+    for (int i = 0; i < 3; ++i) {
+      band_[i] = gl::make_texture(GL_TEXTURE_2D_ARRAY);
+      glTextureStorage3D(band_[i].id(), 1, GL_RGBA32F, size.x, size.y, spec_.aerial_band_slices);
+      linear_clamp(band_[i].id());
+    }
+    band_columns_ = gl::make_texture(GL_TEXTURE_2D);  // read with texelFetch
+    glTextureStorage2D(band_columns_.id(), 1, GL_RGBA32F, size.x, size.y);
+    if (glCheckNamedFramebufferStatus(band_fbo_.id(), GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw Error("lut method: cannot create the terminator band's volume (" + std::to_string(size.x) + "x" +
+                  std::to_string(size.y) + ", no attachments)");
+    band_size_ = size;
+    band_tables_key_ = 0;  // nothing drawn into the new textures yet
+  }
+  if (band_tables_key_ == ms_key_ && band_shape_ == shape_ && scissor == band_scissor_) {
+    if (v == band_view_) return false;
+    if (v.polar && band_view_.polar &&
+        space_close(v.camera_position.z, band_view_.camera_position.z, v.sun_direction.z, band_view_.sun_direction.z))
+      return false;
+  }
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, band_fbo_.id());
+  glViewport(0, 0, size.x, size.y);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(scissor.x, scissor.y, scissor.z, scissor.w);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(program.id());
+  bind(program, steps, true);
+  glUniform1f(program.uniform("u_camera_altitude_m"), v.altitude_m);
+  glUniform1f(program.uniform("u_aerial_depth_m"), v.depth_m);
+  glUniform3i(program.uniform("u_aerial_size"), size.x, size.y, spec_.aerial_band_slices);
+  for (int i = 0; i < 3; ++i)
+    glBindImageTexture(static_cast<GLuint>(i), band_[i].id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glBindImageTexture(3, band_columns_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glBindVertexArray(vao_.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_SCISSOR_TEST);
+  for (int i = 0; i < 4; ++i) glBindImageTexture(static_cast<GLuint>(i), 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+  band_tables_key_ = ms_key_;
+  band_view_ = v;
+  band_shape_ = shape_;
+  band_scissor_ = scissor;
+  return true;
+}
+
+void LutGpu::bind_aerial_band(const gl::Program& prog) const {
+  const char* names[3] = {"aerial_rayleigh", "aerial_mie", "aerial_multiple"};
+  for (int i = 0; i < 3; ++i) {
+    glBindTextureUnit(static_cast<GLuint>(kAerialUnit + i), band_[i].id());
+    glUniform1i(prog.uniform(names[i]), kAerialUnit + i);
+  }
+  glBindTextureUnit(static_cast<GLuint>(kAerialFootprintUnit), band_columns_.id());
+  glUniform1i(prog.uniform("aerial_footprint"), kAerialFootprintUnit);
+  glUniform1f(prog.uniform("u_aerial_depth_m"), band_view_.depth_m);
+  glUniform1f(prog.uniform("u_aerial_band_cell_span"), static_cast<float>(spec_.aerial_band_cell_span));
+  glUniform3i(prog.uniform("u_aerial_size"), band_size_.x, band_size_.y, spec_.aerial_band_slices);
+}
+
 void LutGpu::bind_aerial_perspective(const gl::Program& prog) const {
   const char* names[3] = {"aerial_rayleigh", "aerial_mie", "aerial_multiple"};
   for (int i = 0; i < 3; ++i) {

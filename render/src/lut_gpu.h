@@ -13,6 +13,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "gl_util.h"
 #include "orrery/atmosphere/lut.h"
@@ -78,6 +79,27 @@ class LutGpu {
   bool update_aerial_perspective(const gl::Program& program, const AerialView& v, int steps);
   // Binds the volume and its uniforms (lut_shade.frag) for the current program.
   void bind_aerial_perspective(const gl::Program& program) const;
+  // From space, the terminator band's own volume (aerial_perspective.frag with
+  // LUT_AERIAL_BAND): screen columns every LutSpec::aerial_band_pixels of a width x height
+  // frame, or from afar (v.polar) columns by azimuth and impact parameter as the volume's
+  // but finer; LutSpec::aerial_band_slices slices, marched only near the band. Renders it
+  // unless it is current for that view, sun and frame size (from afar within
+  // LutSpec::space_redraw_tolerance, as the volume; its textures follow its size);
+  // returns true when it rendered. scissor: the columns that can meet the atmosphere (x, y,
+  // width, height in columns), the rest are left as they are and read by no pixel.
+  bool update_aerial_band(const gl::Program& program, const AerialView& v, int width, int height,
+                          const glm::ivec4& scissor, int steps);
+  // The band's size in columns for a width x height frame: the screen's, or from afar (polar)
+  // by azimuth and impact parameter (LutSpec::aerial_band_azimuths x aerial_band_rows).
+  glm::ivec2 aerial_band_size(int width, int height, bool polar) const {
+    if (polar) return {spec_.aerial_band_azimuths, spec_.aerial_band_rows};
+    const int b = std::max(spec_.aerial_band_pixels, 1);
+    return {std::max((width + b - 1) / b, 2), std::max((height + b - 1) / b, 2)};
+  }
+  // Binds the band's volume in the place of the volume (the same samplers and uniforms) and
+  // its columns' flags as the footprint, for LUT_SHADE_BAND_MASK and the band's
+  // LUT_SHADE_VOLUME.
+  void bind_aerial_band(const gl::Program& program) const;
   // Sets lut.glsl's uniforms on the current program and binds the textures; `steps` is the
   // program's lut_steps, multiple = atmosphere_multiple_scattering_on, uniform_nodes =
   // lut_uniform_nodes (sky rays from space).
@@ -113,6 +135,14 @@ class LutGpu {
   gl::Framebuffer aerial_fbo_;
   std::uint64_t aerial_tables_key_ = 0;
   AerialView aerial_view_;
+  // The terminator band's volume (update_aerial_band): allocated for its frame size.
+  gl::Texture band_[3], band_columns_;
+  gl::Framebuffer band_fbo_;
+  glm::ivec2 band_size_{0};
+  std::uint64_t band_tables_key_ = 0;
+  bool band_shape_ = true;
+  AerialView band_view_;
+  glm::ivec4 band_scissor_{0};
 };
 
 }  // namespace orrery::render

@@ -752,6 +752,90 @@ struct Renderer::Impl {
     return true;
   }
 
+  // The terminator's band (common/footprint.glsl): atmosphere's constants, one owner.
+  static void set_terminator_band(const gl::Program& prog) {
+    glUniform2f(prog.uniform("u_terminator_band"), static_cast<float>(atmosphere::kTerminatorBandCosine),
+                static_cast<float>(atmosphere::kTerminatorBandTransmittance));
+  }
+
+  // From space, the terminator band's own volume (LUT_AERIAL_BAND; LutSpec::aerial_band_pixels):
+  // screen columns a few pixels apart, marched only near the band, for the planet pixels
+  // the footprint sends away from the main volume (the terminator: its in-scatter changes
+  // faster than the main volume's columns follow). Redrawn when the view, the sun, the
+  // tables or the frame's size changed. Returns whether the shade pass has it.
+  // polar: the frame's atmosphere::aerial_perspective_polar (the band's columns then go by
+  // azimuth and impact parameter too, and are kept while the camera turns).
+  bool aerial_band_pass(const atmosphere::AtmosphereParameters& atmo, const glm::dvec3& cam_rel_planet,
+                        const glm::dvec3& sun_dir, double camera_altitude, bool sun_clear, bool polar,
+                        const ViewUniforms& vu, int w, int h, FrameStats& stats) {
+    if (options.lut.aerial_band_pixels <= 0) {
+      stats.pass_reasons["aerial_band"] = "skipped: LutSpec::aerial_band_pixels is 0 (the band's pixels are marched)";
+      return false;
+    }
+    // The columns that can meet the ground: the ground sphere's box, two columns wider (a
+    // pixel's lookup blends its neighbours); none when the sphere is off the screen.
+    const glm::ivec2 size = lut_gpu.aerial_band_size(w, h, polar);
+    glm::ivec4 cols(0, 0, size.x, size.y);
+    if (const std::optional<glm::ivec4> b = polar ? std::nullopt : sphere_box(vu, atmo.bottom_radius_m, w, h)) {
+      if ((*b)[2] <= 0 || (*b)[3] <= 0) {
+        stats.pass_reasons["aerial_band"] = "skipped: the ground is off the screen";
+        return false;
+      }
+      const int px = std::max(options.lut.aerial_band_pixels, 1);
+      const int x0 = std::max((*b)[0] / px - 2, 0), y0 = std::max((*b)[1] / px - 2, 0);
+      const int x1 = std::min(((*b)[0] + (*b)[2] + px - 1) / px + 2, size.x);
+      const int y1 = std::min(((*b)[1] + (*b)[3] + px - 1) / px + 2, size.y);
+      cols = glm::ivec4(x0, y0, std::max(x1 - x0, 0), std::max(y1 - y0, 0));
+    }
+    if (!atmosphere::terminator_band_in_view(atmo, cam_rel_planet, sun_dir)) {
+      stats.pass_reasons["aerial_band"] = "skipped: no ground the viewer can see lies in the terminator's band";
+      return false;
+    }
+    auto t0 = clock_type::now();
+    LutGpu::AerialView v;
+    v.camera_position = vu.camera_position;
+    v.camera_to_world = vu.camera_to_world;
+    v.tan_half_fov = vu.tan_half_fov;
+    v.sun_direction = vu.sun_direction;
+    v.altitude_m = static_cast<float>(std::max(camera_altitude, 0.0));
+    v.depth_m = static_cast<float>(atmo.top_radius_m - atmo.bottom_radius_m);
+    std::string defines = "#define LUT_AERIAL_BAND 1\n";
+    if (sun_clear) defines += "#define LUT_SUN_CLEAR_OF_HORIZON 1\n";
+    if (polar) {  // as the volume's key: the viewer's radius and the sun's elevation alone
+      defines += "#define LUT_AERIAL_POLAR 1\n";
+      const float r = glm::length(v.camera_position);
+      v.camera_position = glm::vec3(0.0f, 0.0f, r);
+      v.camera_to_world = glm::mat3(1.0f);
+      v.tan_half_fov = glm::vec2(0.0f);
+      v.sun_direction = glm::vec3(0.0f, 0.0f, glm::dot(vu.camera_position, vu.sun_direction) / r);
+      v.polar = true;
+    }
+    const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag", defines);
+    glUseProgram(ap.id());
+    set_view_uniforms(ap, vu);
+    bind_tables(ap);
+    set_terminator_band(ap);
+    if (lut_gpu.update_aerial_band(ap, v, w, h, cols, options.lut.aerial_steps)) {
+      ++draw_calls;
+      ++stats.draw_calls;
+      stats.add("render.aerial_band_updates");
+      stats.passes_run.push_back("aerial_band");
+      stats.pass_reasons["aerial_band"] =
+          std::string("drawn: the view, the sun, the tables or the frame's size changed (") + std::to_string(size.x) +
+          " x " + std::to_string(size.y) + (polar ? " columns by azimuth and impact parameter" : " screen columns") +
+          ", marched near the terminator only)";
+    } else {
+      stats.pass_reasons["aerial_band"] =
+          polar ? "skipped: current (the viewer's radius and the sun's elevation unchanged, or within "
+                  "LutSpec::space_redraw_tolerance; by azimuth and impact parameter the camera's turn needs no redraw)"
+                : "skipped: current (view and sun unchanged)";
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, hdr_fbo.id());
+    glViewport(0, 0, w, h);
+    finish_pass("aerial_band", t0);
+    return true;
+  }
+
   // The pixels the sun's disc can cover, as a scissor box (x, y, width, height), or none
   // when it is behind the camera, off the screen or has no size. Conservative: the box of
   // eight directions 1.5 disc radii from the sun's, plus two pixels; the whole screen when
@@ -843,8 +927,10 @@ struct Renderer::Impl {
   template <class UseProgram>
   // sun_clear: as for the volume's pass (specialise_effects included).
   // polar: the volume's columns go by azimuth and impact parameter (LUT_AERIAL_POLAR).
+  // band: from space, the terminator band's volume (aerial_band_pass) shades what it can of
+  // the pixels the footprint marks.
   void shade_pass(bool inside, double top_radius_m, bool sun_clear, bool space_table, bool polar, bool aerial_on,
-                  bool multiple, const ViewUniforms& vu, int w, int h, UseProgram&& use_program, FrameStats& stats) {
+                  bool band, bool multiple, const ViewUniforms& vu, int w, int h, UseProgram&& use_program, FrameStats& stats) {
     auto t0 = clock_type::now();
     if (fuse_display) {  // the radiance and the display colour (the fused tone map)
       glBindFramebuffer(GL_FRAMEBUFFER, fused_fbo.id());
@@ -869,7 +955,11 @@ struct Renderer::Impl {
       // Well inside the atmosphere the sky view's rows are never the from-space ones (the
       // margin keeps the shader's float test of the altitude on the same side).
       if (clearly_inside && options.specialise_effects) defines += "#define LUT_VIEWER_INSIDE 1\n";
-      if (polar && (std::strcmp(variant, "LUT_SHADE_VOLUME") == 0 || std::strcmp(variant, "LUT_SHADE_FOOTPRINT") == 0))
+      // The band's variants read its own volume (screen columns, LUT_AERIAL_BAND).
+      const bool band_variant = (extra && std::strcmp(extra, "LUT_AERIAL_BAND") == 0) ||
+                                std::strcmp(variant, "LUT_SHADE_BAND_MASK") == 0;
+      if (polar && (std::strcmp(variant, "LUT_SHADE_VOLUME") == 0 || std::strcmp(variant, "LUT_SHADE_FOOTPRINT") == 0 ||
+                    std::strcmp(variant, "LUT_SHADE_BAND_MASK") == 0))
         defines += "#define LUT_AERIAL_POLAR 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
       if (fuse_display) defines += "#define DISPLAY_OUTPUT 1\n";
@@ -878,6 +968,8 @@ struct Renderer::Impl {
       const bool space_sky = !inside && !table_sky && std::strcmp(variant, "LUT_SHADE_SKY") == 0;
       use_program(prog, AtmosphereMethod::lut, space_sky ? options.lut.space_steps : options.lut.steps, space_sky);
       lut_gpu.bind_aerial_perspective(prog);
+      if (band_variant) lut_gpu.bind_aerial_band(prog);
+      set_terminator_band(prog);
       if (fuse_display) bind_display_output(prog);
       glBindTextureUnit(kGbufferPositionUnit, gbuffer_position.id());
       glBindTextureUnit(kGbufferAlbedoUnit, gbuffer_albedo.id());
@@ -949,7 +1041,15 @@ struct Renderer::Impl {
       draw("LUT_SHADE_FOOTPRINT", 1, GL_INCR);
       glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
       draw("LUT_SHADE_VOLUME", 1);
-      draw("LUT_SHADE_MARCH", 2);
+      if (band) {  // of the marked pixels, the band's volume shades those it can (2), the rest march (3)
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        draw("LUT_SHADE_BAND_MASK", 2, GL_INCR);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        draw("LUT_SHADE_VOLUME", 2, GL_KEEP, "LUT_AERIAL_BAND");
+        draw("LUT_SHADE_MARCH", 3);
+      } else {
+        draw("LUT_SHADE_MARCH", 2);
+      }
     } else {
       draw("LUT_SHADE_MARCH", 1);  // incl. the reference sphere (depth 0)
     }
@@ -961,6 +1061,7 @@ struct Renderer::Impl {
     if (sun_clear && aerial_on)
       how += "; the sun's partial disc compiled out (clear of every horizon in reach)";
     if (polar && aerial_on) how += "; the volume by azimuth and impact parameter (the limb needs no march)";
+    if (band) how += "; the terminator's band through its own volume";
     if (!multiple) how += options.specialise_effects ? "; multiple scattering compiled out" : "; multiple scattering off";
     else if (!frame_shape)
       how += options.specialise_effects ? "; the multiple scattering's shape compiled out (isotropic)"
@@ -1174,7 +1275,7 @@ struct Renderer::Impl {
 
     // The lut method's sky-view table, when the viewer is inside the atmosphere and its
     // altitude, the sun or the tables changed.
-    bool aerial_on = false;
+    bool aerial_on = false, band_on = false;
     // One answer per frame for the volume's pass and the shade pass (LUT_SUN_CLEAR_OF_HORIZON).
     const bool sun_clear =
         options.specialise_effects && sun_clear_of_horizon(atmo, cam_rel_planet, sun_dir, camera_altitude);
@@ -1183,6 +1284,11 @@ struct Renderer::Impl {
     if (mode == AtmosphereMethod::lut) {
       sky_view_pass(atmo, cam_rel_planet, sun_dir, camera_altitude, w, h, stats);
       aerial_on = aerial_perspective_pass(atmo, cam_rel_planet, camera_altitude, sun_clear, polar, vu, w, h, stats);
+      if (aerial_on && r_cam > atmo.top_radius_m)
+        band_on = aerial_band_pass(atmo, cam_rel_planet, sun_dir, camera_altitude, sun_clear, polar, vu, w, h, stats);
+      else
+        stats.pass_reasons["aerial_band"] = aerial_on ? "skipped: the viewer is inside the atmosphere (the volume shades every planet pixel)"
+                                                      : "skipped: no volume (per-pixel marches)";
     }
 
     planet_pass(mode, multiple, p, cam_rel_planet, terrain_list, albedo_src, ground_albedo, vu, w, h, use_program,
@@ -1197,7 +1303,7 @@ struct Renderer::Impl {
       stats.pass_reasons["sky"] = "skipped: atmosphere tables not built";
     } else if (mode == AtmosphereMethod::lut) {
       shade_pass(r_cam <= atmo.top_radius_m, atmo.top_radius_m, sun_clear, atmosphere::space_sky_view(atmo, r_cam, options.lut),
-                 polar, aerial_on, multiple, vu, w, h, use_program, stats);
+                 polar, aerial_on, band_on, multiple, vu, w, h, use_program, stats);
     } else {
       sky_pass(mode, atmo, p, cam_rel_planet, ground_albedo, albedo_src, use_program, stats);
     }

@@ -32,3 +32,21 @@ vec4 footprint_cell(ivec2 i0, ivec2 size) {
   }
   return vec4(any_hit ? 1.0 : 0.0, all_hit ? 1.0 : 0.0, (lo < 0.1 && hi > -0.1) ? 1.0 : 0.0, 0.0);
 }
+
+// The terminator's band: a ground point at radius r whose sun cosine is mu_s lies where the
+// in-scatter of the segment to it changes faster than a coarse volume's columns follow (the
+// night side's falls by orders of magnitude within a column): the sun within
+// u_terminator_band.x of its horizon (0.15, ~8.6 degrees), or, on the day side, its
+// transmittance to the sun under u_terminator_band.y in a channel (0.1: a denser atmosphere
+// than Earth's; for Earth's air at sea level that is within the band already, 0.1 at mu_s ~
+// 0.12). The numbers are atmosphere::kTerminatorBandCosine and kTerminatorBandTransmittance
+// (the renderer's test of whether the band is in view uses them too). From space the shade
+// pass's footprint marks such pixels for the band's own volume (aerial_perspective.frag with
+// LUT_AERIAL_BAND), which marches only the columns near them.
+uniform vec2 u_terminator_band;
+bool footprint_in_band(float r, float mu_s) {
+  if (!(mu_s > -u_terminator_band.x)) return false;
+  if (mu_s < u_terminator_band.x) return true;
+  vec3 t_sun = transmittance_to_top(clamp_radius(r), mu_s);
+  return min(t_sun.x, min(t_sun.y, t_sun.z)) < u_terminator_band.y;
+}

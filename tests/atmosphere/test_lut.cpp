@@ -297,6 +297,45 @@ TEST(Lut, BadSpecIsAClearError) {
   spec.space_redraw_tolerance = -1e-3;
   ASSERT_TRUE(lut_spec_error(spec).has_value());
   EXPECT_NE(lut_spec_error(spec)->find("lut.space_redraw_tolerance"), std::string::npos);
+  // The terminator band's volume (the renderer's).
+  auto bad = [&](auto set, const char* name, const char* range) {
+    LutSpec b;
+    set(b);
+    ASSERT_TRUE(lut_spec_error(b).has_value()) << name;
+    EXPECT_NE(lut_spec_error(b)->find(std::string("lut.") + name), std::string::npos) << *lut_spec_error(b);
+    EXPECT_NE(lut_spec_error(b)->find(range), std::string::npos) << *lut_spec_error(b);
+  };
+  bad([](LutSpec& b) { b.aerial_band_pixels = -1; }, "aerial_band_pixels", "[0, 64]");
+  bad([](LutSpec& b) { b.aerial_band_slices = 0; }, "aerial_band_slices", "[1, 256]");
+  bad([](LutSpec& b) { b.aerial_band_azimuths = 1; }, "aerial_band_azimuths", "[2, 4096]");
+  bad([](LutSpec& b) { b.aerial_band_rows = 2; }, "aerial_band_rows", "[4, 4096]");
+  bad([](LutSpec& b) { b.aerial_band_cell_span = std::nan(""); }, "aerial_band_cell_span", "[0, 2]");
+}
+
+// From space the terminator's band is in view where the ground the viewer can see has the
+// sun within kTerminatorBandCosine of its horizon (or a low transmittance): South America's
+// 6000 km at sunrise yes, Valles Marineris' 150 km with the sun 45 degrees up no, and a
+// viewer under the sun at 20,000 km (the cap reaches 76 degrees) no.
+TEST(Lut, TerminatorBandInView) {
+  const AtmosphereParameters earth = preset("earth"), mars = preset("mars");
+  const double re = earth.bottom_radius_m, rm = mars.bottom_radius_m;
+  const glm::dvec3 up(0.0, 0.0, 1.0);
+  auto sun_at = [](double zenith_deg) {
+    const double z = zenith_deg * 3.14159265358979 / 180.0;
+    return glm::dvec3(std::sin(z), 0.0, std::cos(z));
+  };
+  EXPECT_TRUE(terminator_band_in_view(earth, up * (re + 6.0e6), sun_at(70.0)));
+  EXPECT_FALSE(terminator_band_in_view(mars, up * (rm + 1.5e5), sun_at(45.0)));
+  EXPECT_FALSE(terminator_band_in_view(earth, up * (re + 2.0e7), sun_at(0.0)));
+  EXPECT_TRUE(terminator_band_in_view(earth, up * (re + 2.0e7), sun_at(40.0)));
+  // Behind the planet from the sun the cap sees only night: no band.
+  EXPECT_FALSE(terminator_band_in_view(earth, up * (re + 1.0e6), sun_at(180.0)));
+  // A ten times denser atmosphere: its band widens on the day side past the cosine.
+  AtmosphereParameters dense = earth;
+  dense.rayleigh.scattering *= 10.0;
+  const glm::dvec3 low = up * (re + 2.0e5);  // the cap within 14 degrees
+  EXPECT_FALSE(terminator_band_in_view(earth, low, sun_at(60.0)));
+  EXPECT_TRUE(terminator_band_in_view(dense, low, sun_at(60.0)));
 }
 
 // The multiple-scattering table is rebuilt only when what it depends on changes.

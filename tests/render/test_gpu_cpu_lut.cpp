@@ -313,7 +313,11 @@ namespace {
 // light scattered between the viewer and the ground, against LutEvaluator's segment to the
 // same sphere point: the volume's (slices laid along the ray; the GPU's volume holds them
 // per froxel) or the march's.
-Result compare_ground(bool volume, const scene::CameraPose& pose) {
+// sun_zenith, sun_azimuth: the sun at the camera's ground point; band_pixels >= 0: the
+// spec's aerial_band_pixels; band_only: only the pixels whose ground point has the sun within
+// 0.15 of its horizon (the terminator's band); stats: the frame's, when given.
+Result compare_ground(bool volume, const scene::CameraPose& pose, double sun_zenith = 60.0, double sun_azimuth = 140.0,
+                      int band_pixels = -1, bool band_only = false, FrameStats* stats = nullptr) {
   const double alt_m = pose.alt_m;
   static auto black = [] {
     atmosphere::AtmosphereParameters p = atmosphere::preset("earth");
@@ -327,12 +331,13 @@ Result compare_ground(bool volume, const scene::CameraPose& pose) {
   Engine engine;
   scene::create_planet(engine, "earth", {true, false});
   Entity cam = scene::create_camera(engine, pose);
-  scene::set_sun_zenith_azimuth(engine, 60.0, 140.0);
+  scene::set_sun_zenith_azimuth(engine, sun_zenith, sun_azimuth);
   engine.update(0);
   render::RendererOptions opt;
   opt.method = render::AtmosphereMethod::lut;
   opt.force_sphere = true;
   opt.lut_aerial_volume = volume;
+  if (band_pixels >= 0) opt.lut.aerial_band_pixels = band_pixels;
   // A fine sphere: the G-buffer's point is the mesh's, moved radially onto the sphere, and
   // with 128 rings that point lies metres off the pixel's exact ray, which moves a 10 km
   // segment's aerial perspective by ~2e-3 (more than the shading's own error).
@@ -343,6 +348,7 @@ Result compare_ground(bool volume, const scene::CameraPose& pose) {
   const int w = 64, h = 48;
   r.draw(w, h);
   ImageF gpu = r.read_hdr(), depth = r.read_depth();
+  if (stats) *stats = engine.last_stats();
   const atmosphere::TableSet& t = *black;
   atmosphere::LutEvaluator lut(t.params, *t.transmittance, opt.lut);
   const Transform& tf = engine.registry().get<Transform>(cam);
@@ -362,6 +368,7 @@ Result compare_ground(bool volume, const scene::CameraPose& pose) {
       double rr = glm::length(tf.position_m);
       glm::dvec3 up = tf.position_m / rr;
       const double mu = glm::dot(up, dir), mu_s = glm::dot(up, sun), nu = glm::dot(dir, sun);
+      if (band_only && std::abs(glm::dot(glm::normalize(tf.position_m + d * dir), sun)) >= 0.15) continue;
       // Each against its CPU counterpart: the volume laid along the ray, or the march.
       atmosphere::LutResult res =
           volume ? lut.evaluate_ray(rr, mu, mu_s, nu, d, true) : lut.march_segment(rr, mu, mu_s, nu, d, true);
@@ -407,6 +414,81 @@ TEST(GpuCpuLut, GroundFromSpaceThroughTheAerialPerspective) {
   EXPECT_GT(volume.sky, 500);
   EXPECT_GE(volume.psnr, 37.0);
   EXPECT_LE(volume.median_rel, 3e-3);
+}
+
+// From space the pixels whose ground point has the sun within 0.15 of its horizon (the
+// terminator's band) are not the main volume's: its columns cannot follow the in-scatter
+// there. The band's own volume (screen columns, LutSpec::aerial_band_pixels; here a column a
+// pixel; from 6000 km by azimuth and impact parameter, LutSpec::aerial_band_azimuths x
+// aerial_band_rows) shades them where its four columns meet the ground and lie close enough,
+// the rest march; against the CPU's volume laid along each pixel's ray, on the band's
+// pixels, as the march is.
+TEST(GpuCpuLut, TerminatorBandThroughItsOwnVolume) {
+  const scene::CameraPose pose{-12.0, -45.0, 6.0e6, 270.0, -62.0, 55.0};  // South America's, 6000 km up
+  FrameStats with_band, without_band;
+  Result band = compare_ground(true, pose, 84.0, 90.0, 1, true, &with_band);
+  Result march = compare_ground(true, pose, 84.0, 90.0, 0, true, &without_band);
+  EXPECT_GT(band.sky, 200) << "band pixels compared";
+  EXPECT_EQ(band.sky, march.sky);
+  EXPECT_GE(march.psnr, 37.0);
+  EXPECT_LE(march.median_rel, 3e-3);
+  // The band's columns by azimuth and impact parameter against the CPU's slices along each
+  // ray: 2.8e-3 median, 75 dB (both approximate the exact integral; against the exact
+  // reference the band is the closer, bench_figure4_reference's South America ground 0.06 %
+  // median against the march's 0.21 %, BENCHMARKS.md).
+  EXPECT_GE(band.psnr, 60.0);
+  EXPECT_LE(band.median_rel, 5e-3);
+  EXPECT_EQ(with_band.counters.count("render.aerial_band_updates"), 1u);
+  EXPECT_NE(std::find(with_band.passes_run.begin(), with_band.passes_run.end(), "aerial_band"), with_band.passes_run.end());
+  EXPECT_NE(with_band.pass_reasons.at("shade").find("band through its own volume"), std::string::npos)
+      << with_band.pass_reasons.at("shade");
+  EXPECT_EQ(without_band.counters.count("render.aerial_band_updates"), 0u);
+  EXPECT_NE(without_band.pass_reasons.at("aerial_band").find("aerial_band_pixels is 0"), std::string::npos);
+}
+
+// The band's volume is drawn when its inputs change, and kept while they do not: from afar
+// (6000 km: by azimuth and impact parameter) a turn of the camera keeps it, and so does a
+// move within LutSpec::space_redraw_tolerance; closer in (400 km: screen columns) a turn
+// redraws it. With the band out of sight it is not drawn at all.
+TEST(GpuCpuLut, TerminatorBandRedrawnOnlyWhenItsInputsChange) {
+  test::gl_context().make_current();
+  auto run = [&](double sun_zenith, const std::vector<scene::CameraPose>& poses) {
+    Engine engine;
+    scene::create_planet(engine, "earth", {true, false});
+    Entity cam = scene::create_camera(engine, poses.front());
+    scene::set_sun_zenith_azimuth(engine, sun_zenith, 90.0);
+    render::RendererOptions opt;
+    opt.method = render::AtmosphereMethod::lut;
+    opt.force_sphere = true;
+    render::Renderer r(engine, test::gl_context(), opt);
+    r.set_tables_override(tables());
+    std::vector<std::int64_t> updates;
+    std::string reason;
+    for (const auto& pose : poses) {
+      scene::set_camera_pose(engine, cam, pose);
+      engine.update(0.0);
+      r.draw(64, 48);
+      updates.push_back(engine.last_stats().counter("render.aerial_band_updates"));
+      reason = engine.last_stats().pass_reasons.at("aerial_band");
+    }
+    return std::make_pair(updates, reason);
+  };
+  using U = std::vector<std::int64_t>;
+  const scene::CameraPose far{-12.0, -45.0, 6.0e6, 270.0, -62.0, 55.0};
+  scene::CameraPose turned = far, moved = far, moved_more = far;
+  turned.heading_deg += 1.0;
+  moved.alt_m += 500.0;          // 4e-5 of the radius
+  moved_more.alt_m += 10000.0;   // 8e-4
+  auto [polar, polar_reason] = run(84.0, {far, far, turned, moved, moved_more});
+  EXPECT_EQ(polar, (U{1, 0, 0, 0, 1}));
+  const scene::CameraPose low{-12.0, -45.0, 4.0e5, 270.0, -40.0, 55.0};
+  scene::CameraPose low_turned = low;
+  low_turned.heading_deg += 1.0;
+  auto [screen, screen_reason] = run(88.0, {low, low, low_turned});
+  EXPECT_EQ(screen, (U{1, 0, 1}));
+  auto [none, none_reason] = run(30.0, {low});
+  EXPECT_EQ(none, (U{0}));
+  EXPECT_NE(none_reason.find("terminator's band"), std::string::npos) << none_reason;
 }
 
 namespace {

@@ -46,6 +46,17 @@ struct LutSpec {
   int aerial_steps = 4;      // the renderer's nodes per slice piece (one march per froxel column)
   int aerial_width = 32, aerial_height = 32;  // its froxels across the screen (the renderer's;
                                               // the CPU evaluator lays the slices along each ray)
+  int aerial_band_pixels = 4;  // from space, the terminator band's own volume (the renderer's):
+                             // a column every this many pixels across and down, marched only
+                             // near the band; 0: the band's pixels are marched one by one
+  int aerial_band_azimuths = 256, aerial_band_rows = 256;  // the same from afar (where the
+                             // volume goes by azimuth and impact parameter): its columns so,
+                             // the lower half of the rows meeting the ground
+  int aerial_band_slices = 16;  // its depth slices (along each column's own path, crowded
+                                // towards the ground)
+  double aerial_band_cell_span = 0.02;  // a pixel blends its four band columns only where the
+                                // sun's cosines at their ground points span at most this (towards
+                                // the limb their ground points lie far apart: marched)
   unsigned threads = 0;      // 0 = all cores; never changes the bytes
 };
 // The first problem of a spec (naming the field and its range), or nullopt.
@@ -65,6 +76,17 @@ double aerial_perspective_depth_m(const AtmosphereParameters& p, double altitude
 // and a ring two pixels wide fills few of them): earth_space's ring, 0.23 degrees wide, was
 // 5.5 of its 31 ms. The renderer and LutEvaluator both ask here.
 bool space_sky_view(const AtmosphereParameters& p, double r_m, const LutSpec& spec);
+
+// From space, the terminator's band (shaders/common/footprint.glsl, footprint_in_band): the
+// ground points whose sun cosine is within kTerminatorBandCosine of the horizon, or whose
+// transmittance to the sun is under kTerminatorBandTransmittance in a channel. There the
+// in-scatter to the viewer changes faster than the aerial-perspective volume's columns
+// follow; the renderer gives them a volume of their own (LutSpec::aerial_band_*).
+inline constexpr double kTerminatorBandCosine = 0.15, kTerminatorBandTransmittance = 0.1;
+// Whether a viewer at cam_m (planet-centred, outside the atmosphere) can see a ground point in
+// that band, with the sun along sun_dir: the sun cosines over the ground it can see (the cap
+// within acos(rb / r) of below it) against the band's.
+bool terminator_band_in_view(const AtmosphereParameters& p, const glm::dvec3& cam_m, const glm::dvec3& sun_dir);
 
 // Whether a viewer at radius r_m outside the atmosphere gets the aerial-perspective volume by
 // azimuth and impact parameter (aerial_space_column in lut.glsl; LUT_AERIAL_POLAR) rather than
