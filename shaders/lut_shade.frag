@@ -19,8 +19,13 @@
 //    point, then the pixel's own ray: aerial_perspective_beyond; a point beyond the
 //    volume's depth takes the last slice, and a long piece: a branch into a march cost
 //    12 ms on llvmpipe though no pixel took it).
-//  - LUT_SHADE_MARCH, stencil 2 (or every planet pixel without the volume, the reference
-//    sphere included): the same ground, with one march along the pixel's own segment.
+//  - LUT_SHADE_BAND_MASK (late tests; from space, where the terminator band's own volume is
+//    drawn): of the pixels the footprint marked, those the band's volume cannot shade go on
+//    to the march (stencil 2 -> 3); LUT_SHADE_VOLUME with LUT_AERIAL_BAND shades the rest
+//    (stencil 2) from the band's volume.
+//  - LUT_SHADE_MARCH, stencil 2, or 3 with the band's volume (or every planet pixel without
+//    the volume, the reference sphere included): the same ground, with one march along the
+//    pixel's own segment.
 // Effects the frame does not have are compiled out: LUT_NO_MULTIPLE_SCATTERING (single
 // scattering only) removes every multiple-scattering lookup.
 #if !defined(LUT_SHADE_SPACE_MASK) && !defined(LUT_SHADE_FOOTPRINT) && !defined(LUT_SHADE_BAND_MASK)  // masks: discard before the stencil write
