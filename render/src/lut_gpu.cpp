@@ -99,31 +99,51 @@ bool LutGpu::update_sky_view(const gl::Program& single, const gl::Program& multi
   return true;
 }
 
-bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialView& v, int steps) {
-  if (aerial_tables_key_ == ms_key_ && aerial_shape_ == shape_) {
-    if (v == aerial_view_) return false;
-    // From afar (by azimuth and impact parameter) a volume drawn for a viewer within the
-    // tolerance is current (space_close); its depth is the atmosphere's height either way.
-    if (v.polar && aerial_view_.polar &&
-        space_close(v.camera_position.z, aerial_view_.camera_position.z, v.sun_direction.z, aerial_view_.sun_direction.z))
-      return false;
-  }
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, aerial_fbo_.id());
-  glViewport(0, 0, spec_.aerial_width, spec_.aerial_height);
+bool LutGpu::volume_current(const AerialView& v, const AerialView& drawn) const {
+  if (v == drawn) return true;
+  // From afar (by azimuth and impact parameter) a volume drawn for a viewer within the
+  // tolerance is current (space_close); its depth is the atmosphere's height either way.
+  return v.polar && drawn.polar &&
+         space_close(v.camera_position.z, drawn.camera_position.z, v.sun_direction.z, drawn.sun_direction.z);
+}
+
+void LutGpu::draw_volume(const gl::Program& program, const AerialView& v, GLuint fbo, const gl::Texture (&volume)[3],
+                         const gl::Texture& cells, const glm::ivec3& size, int steps) {
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+  glViewport(0, 0, size.x, size.y);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glUseProgram(program.id());
   bind(program, steps, true);
   glUniform1f(program.uniform("u_camera_altitude_m"), v.altitude_m);
   glUniform1f(program.uniform("u_aerial_depth_m"), v.depth_m);
-  glUniform3i(program.uniform("u_aerial_size"), spec_.aerial_width, spec_.aerial_height, spec_.aerial_slices);
+  glUniform3i(program.uniform("u_aerial_size"), size.x, size.y, size.z);
   for (int i = 0; i < 3; ++i)
-    glBindImageTexture(static_cast<GLuint>(i), aerial_[i].id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-  glBindImageTexture(3, aerial_footprint_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindImageTexture(static_cast<GLuint>(i), volume[i].id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glBindImageTexture(3, cells.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindVertexArray(vao_.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   for (int i = 0; i < 4; ++i) glBindImageTexture(static_cast<GLuint>(i), 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);  // the shade pass samples what was stored
+}
+
+void LutGpu::bind_volume(const gl::Program& prog, const gl::Texture (&volume)[3], const gl::Texture& cells,
+                         float depth_m, const glm::ivec3& size) const {
+  const char* names[3] = {"aerial_rayleigh", "aerial_mie", "aerial_multiple"};
+  for (int i = 0; i < 3; ++i) {
+    glBindTextureUnit(static_cast<GLuint>(kAerialUnit + i), volume[i].id());
+    glUniform1i(prog.uniform(names[i]), kAerialUnit + i);
+  }
+  glBindTextureUnit(static_cast<GLuint>(kAerialFootprintUnit), cells.id());
+  glUniform1i(prog.uniform("aerial_footprint"), kAerialFootprintUnit);  // -1 (ignored) but in its variants
+  glUniform1f(prog.uniform("u_aerial_depth_m"), depth_m);
+  glUniform3i(prog.uniform("u_aerial_size"), size.x, size.y, size.z);
+}
+
+bool LutGpu::update_aerial_perspective(const gl::Program& program, const AerialView& v, int steps) {
+  if (aerial_tables_key_ == ms_key_ && aerial_shape_ == shape_ && volume_current(v, aerial_view_)) return false;
+  draw_volume(program, v, aerial_fbo_.id(), aerial_, aerial_footprint_,
+              glm::ivec3(spec_.aerial_width, spec_.aerial_height, spec_.aerial_slices), steps);
   aerial_tables_key_ = ms_key_;
   aerial_view_ = v;
   aerial_shape_ = shape_;
@@ -150,31 +170,12 @@ bool LutGpu::update_aerial_band(const gl::Program& program, const AerialView& v,
     band_size_ = size;
     band_tables_key_ = 0;  // nothing drawn into the new textures yet
   }
-  if (band_tables_key_ == ms_key_ && band_shape_ == shape_ && scissor == band_scissor_) {
-    if (v == band_view_) return false;
-    if (v.polar && band_view_.polar &&
-        space_close(v.camera_position.z, band_view_.camera_position.z, v.sun_direction.z, band_view_.sun_direction.z))
-      return false;
-  }
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, band_fbo_.id());
-  glViewport(0, 0, size.x, size.y);
-  glEnable(GL_SCISSOR_TEST);
+  if (band_tables_key_ == ms_key_ && band_shape_ == shape_ && scissor == band_scissor_ && volume_current(v, band_view_))
+    return false;
+  glEnable(GL_SCISSOR_TEST);  // the columns outside are read by no pixel
   glScissor(scissor.x, scissor.y, scissor.z, scissor.w);
-  glDisable(GL_DEPTH_TEST);
-  glDisable(GL_CULL_FACE);
-  glUseProgram(program.id());
-  bind(program, steps, true);
-  glUniform1f(program.uniform("u_camera_altitude_m"), v.altitude_m);
-  glUniform1f(program.uniform("u_aerial_depth_m"), v.depth_m);
-  glUniform3i(program.uniform("u_aerial_size"), size.x, size.y, spec_.aerial_band_slices);
-  for (int i = 0; i < 3; ++i)
-    glBindImageTexture(static_cast<GLuint>(i), band_[i].id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-  glBindImageTexture(3, band_columns_.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-  glBindVertexArray(vao_.id());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  draw_volume(program, v, band_fbo_.id(), band_, band_columns_, glm::ivec3(size, spec_.aerial_band_slices), steps);
   glDisable(GL_SCISSOR_TEST);
-  for (int i = 0; i < 4; ++i) glBindImageTexture(static_cast<GLuint>(i), 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
-  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
   band_tables_key_ = ms_key_;
   band_view_ = v;
   band_shape_ = shape_;
@@ -183,28 +184,13 @@ bool LutGpu::update_aerial_band(const gl::Program& program, const AerialView& v,
 }
 
 void LutGpu::bind_aerial_band(const gl::Program& prog) const {
-  const char* names[3] = {"aerial_rayleigh", "aerial_mie", "aerial_multiple"};
-  for (int i = 0; i < 3; ++i) {
-    glBindTextureUnit(static_cast<GLuint>(kAerialUnit + i), band_[i].id());
-    glUniform1i(prog.uniform(names[i]), kAerialUnit + i);
-  }
-  glBindTextureUnit(static_cast<GLuint>(kAerialFootprintUnit), band_columns_.id());
-  glUniform1i(prog.uniform("aerial_footprint"), kAerialFootprintUnit);
-  glUniform1f(prog.uniform("u_aerial_depth_m"), band_view_.depth_m);
+  bind_volume(prog, band_, band_columns_, band_view_.depth_m, glm::ivec3(band_size_, spec_.aerial_band_slices));
   glUniform1f(prog.uniform("u_aerial_band_cell_span"), static_cast<float>(spec_.aerial_band_cell_span));
-  glUniform3i(prog.uniform("u_aerial_size"), band_size_.x, band_size_.y, spec_.aerial_band_slices);
 }
 
 void LutGpu::bind_aerial_perspective(const gl::Program& prog) const {
-  const char* names[3] = {"aerial_rayleigh", "aerial_mie", "aerial_multiple"};
-  for (int i = 0; i < 3; ++i) {
-    glBindTextureUnit(static_cast<GLuint>(kAerialUnit + i), aerial_[i].id());
-    glUniform1i(prog.uniform(names[i]), kAerialUnit + i);
-  }
-  glBindTextureUnit(static_cast<GLuint>(kAerialFootprintUnit), aerial_footprint_.id());
-  glUniform1i(prog.uniform("aerial_footprint"), kAerialFootprintUnit);  // -1 (ignored) but in its variant
-  glUniform1f(prog.uniform("u_aerial_depth_m"), aerial_view_.depth_m);
-  glUniform3i(prog.uniform("u_aerial_size"), spec_.aerial_width, spec_.aerial_height, spec_.aerial_slices);
+  bind_volume(prog, aerial_, aerial_footprint_, aerial_view_.depth_m,
+              glm::ivec3(spec_.aerial_width, spec_.aerial_height, spec_.aerial_slices));
 }
 
 void LutGpu::bind(const gl::Program& prog, int steps, bool multiple, bool uniform_nodes) const {

@@ -117,6 +117,14 @@ class LutGpu {
  private:
   void set_uniforms(const std::function<GLint(const char*)>& location, int steps, bool multiple, bool shape, int ms_unit,
                     int sky_unit, bool uniform_nodes) const;
+  // The volume and the band's volume alike: whether one drawn for `drawn` is current for v
+  // (the same view, or from afar within the tolerance); their pass into fbo (the three
+  // volumes and the cells' image, size = columns x slices); their binding for the shade pass.
+  bool volume_current(const AerialView& v, const AerialView& drawn) const;
+  void draw_volume(const gl::Program& program, const AerialView& v, GLuint fbo, const gl::Texture (&volume)[3],
+                   const gl::Texture& cells, const glm::ivec3& size, int steps);
+  void bind_volume(const gl::Program& prog, const gl::Texture (&volume)[3], const gl::Texture& cells, float depth_m,
+                   const glm::ivec3& size) const;
   atmosphere::LutSpec spec_;
   atmosphere::AtmosphereParameters params_;
   glm::vec3 mie_legendre_1_{0.0f}, mie_legendre_2_{0.0f};  // chi_1, chi_2 of the Mie phase (lut.glsl)

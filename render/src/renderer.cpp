@@ -687,6 +687,28 @@ struct Renderer::Impl {
     finish_pass("sky_view", t0);
   }
 
+  // What a volume (the aerial perspective's, the band's) is laid out for, its redraw key. From
+  // afar its columns go by azimuth and impact parameter (LUT_AERIAL_POLAR, aerial_space_column
+  // in lut.glsl): they depend on the viewer's radius and the sun's cosine alone, so the key
+  // keeps only those, and turning the camera redraws nothing.
+  static LutGpu::AerialView aerial_view(const ViewUniforms& vu, double camera_altitude, double depth_m, bool polar) {
+    LutGpu::AerialView v;
+    v.altitude_m = static_cast<float>(std::max(camera_altitude, 0.0));
+    v.depth_m = static_cast<float>(depth_m);
+    if (polar) {
+      const float r = glm::length(vu.camera_position);
+      v.camera_position = glm::vec3(0.0f, 0.0f, r);
+      v.sun_direction = glm::vec3(0.0f, 0.0f, glm::dot(vu.camera_position, vu.sun_direction) / r);
+      v.polar = true;  // camera_to_world the identity, tan_half_fov 0
+    } else {
+      v.camera_position = vu.camera_position;
+      v.camera_to_world = vu.camera_to_world;
+      v.tan_half_fov = vu.tan_half_fov;
+      v.sun_direction = vu.sun_direction;
+    }
+    return v;
+  }
+
   // The lut method's aerial-perspective volume: redrawn when the view, the sun or the tables
   // changed; none when the renderer asks for per-pixel marches.
   // sun_clear: the frame's sun_clear_of_horizon (with specialise_effects), shared with the
@@ -701,32 +723,18 @@ struct Renderer::Impl {
     }
     const bool outside = glm::length(cam_rel_planet) > atmo.top_radius_m;
     auto t0 = clock_type::now();
-    LutGpu::AerialView v;
-    v.camera_position = vu.camera_position;
-    v.camera_to_world = vu.camera_to_world;
-    v.tan_half_fov = vu.tan_half_fov;
-    v.sun_direction = vu.sun_direction;
-    v.altitude_m = static_cast<float>(std::max(camera_altitude, 0.0));
     // Inside the atmosphere the volume reaches the farthest terrain the viewer can see (the
     // volume's shading marches the pixels beyond); from space each column starts where its ray
     // enters and its slices span its own path (aerial_slice_distance), so the depth is unused.
-    v.depth_m = static_cast<float>(outside ? atmo.top_radius_m - atmo.bottom_radius_m
-                                           : atmosphere::aerial_perspective_depth_m(atmo, camera_altitude));
+    const LutGpu::AerialView v =
+        aerial_view(vu, camera_altitude,
+                    outside ? atmo.top_radius_m - atmo.bottom_radius_m
+                            : atmosphere::aerial_perspective_depth_m(atmo, camera_altitude),
+                    polar);
     // Its marches take the sun's transmittance at every node: without the partial disc where
     // the sun clears every horizon in the volume's reach (as the shade pass's volume variant).
-    // From afar its columns go by azimuth and impact parameter (LUT_AERIAL_POLAR,
-    // aerial_space_column in lut.glsl): they depend on the viewer's radius and the sun's
-    // cosine alone, so the key keeps only those, and turning the camera redraws nothing.
     std::string defines = sun_clear ? "#define LUT_SUN_CLEAR_OF_HORIZON 1\n" : "";
-    if (polar) {
-      defines += "#define LUT_AERIAL_POLAR 1\n";
-      const float r = glm::length(v.camera_position);
-      v.camera_position = glm::vec3(0.0f, 0.0f, r);
-      v.camera_to_world = glm::mat3(1.0f);
-      v.tan_half_fov = glm::vec2(0.0f);
-      v.sun_direction = glm::vec3(0.0f, 0.0f, glm::dot(vu.camera_position, vu.sun_direction) / r);
-      v.polar = true;
-    }
+    if (polar) defines += "#define LUT_AERIAL_POLAR 1\n";
     const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag", defines);
     glUseProgram(ap.id());
     set_view_uniforms(ap, vu);
@@ -792,24 +800,10 @@ struct Renderer::Impl {
       return false;
     }
     auto t0 = clock_type::now();
-    LutGpu::AerialView v;
-    v.camera_position = vu.camera_position;
-    v.camera_to_world = vu.camera_to_world;
-    v.tan_half_fov = vu.tan_half_fov;
-    v.sun_direction = vu.sun_direction;
-    v.altitude_m = static_cast<float>(std::max(camera_altitude, 0.0));
-    v.depth_m = static_cast<float>(atmo.top_radius_m - atmo.bottom_radius_m);
+    const LutGpu::AerialView v = aerial_view(vu, camera_altitude, atmo.top_radius_m - atmo.bottom_radius_m, polar);
     std::string defines = "#define LUT_AERIAL_BAND 1\n";
     if (sun_clear) defines += "#define LUT_SUN_CLEAR_OF_HORIZON 1\n";
-    if (polar) {  // as the volume's key: the viewer's radius and the sun's elevation alone
-      defines += "#define LUT_AERIAL_POLAR 1\n";
-      const float r = glm::length(v.camera_position);
-      v.camera_position = glm::vec3(0.0f, 0.0f, r);
-      v.camera_to_world = glm::mat3(1.0f);
-      v.tan_half_fov = glm::vec2(0.0f);
-      v.sun_direction = glm::vec3(0.0f, 0.0f, glm::dot(vu.camera_position, vu.sun_direction) / r);
-      v.polar = true;
-    }
+    if (polar) defines += "#define LUT_AERIAL_POLAR 1\n";
     const gl::Program& ap = program("fullscreen.vert", "aerial_perspective.frag", defines);
     glUseProgram(ap.id());
     set_view_uniforms(ap, vu);
