@@ -19,29 +19,32 @@
 //    point, then the pixel's own ray: aerial_perspective_beyond; a point beyond the
 //    volume's depth takes the last slice, and a long piece: a branch into a march cost
 //    12 ms on llvmpipe though no pixel took it).
-//  - LUT_SHADE_BAND_MASK (late tests; from space, where the terminator band's own volume is
-//    drawn): of the pixels the footprint marked, those the band's volume cannot shade go on
-//    to the march (stencil 2 -> 3); LUT_SHADE_VOLUME with LUT_AERIAL_BAND shades the rest
-//    (stencil 2) from the band's volume.
-//  - LUT_SHADE_MARCH, stencil 2, or 3 with the band's volume (or every planet pixel without
+//    With LUT_AERIAL_BAND_CHECK (where the terminator band's own volume is drawn) it sorts
+//    the pixels it marks in the same pass: those the band's volume can shade fail the depth
+//    test (stencil 1 -> 2, for LUT_SHADE_VOLUME with LUT_AERIAL_BAND), the rest pass it
+//    (1 -> 254, for LUT_SHADE_MARCH).
+//  - LUT_SHADE_MARCH, stencil 2, or 254 with the band's volume (or every planet pixel without
 //    the volume, the reference sphere included): the same ground, with one march along the
 //    pixel's own segment.
 // Effects the frame does not have are compiled out: LUT_NO_MULTIPLE_SCATTERING (single
 // scattering only) removes every multiple-scattering lookup.
-#if !defined(LUT_SHADE_SPACE_MASK) && !defined(LUT_SHADE_FOOTPRINT) && !defined(LUT_SHADE_BAND_MASK)  // masks: discard before the stencil write
+#if !defined(LUT_SHADE_SPACE_MASK) && !defined(LUT_SHADE_FOOTPRINT)  // masks: discard before the stencil write
 layout(early_fragment_tests) in;
 #endif
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
 #include "atmosphere/lut.glsl"
 uniform float u_camera_altitude_m;  // above the atmosphere's bottom, computed in double
-#if defined(LUT_SHADE_FOOTPRINT) || defined(LUT_SHADE_BAND_MASK)
+#ifdef LUT_SHADE_FOOTPRINT
 #include "common/footprint.glsl"
-// The footprint's cells (common/footprint.glsl); with LUT_SHADE_BAND_MASK the band volume's
-// columns: x = its centre ray meets the ground, y = it was marched, z = the sun's cosine at
-// its ground point.
-uniform sampler2D aerial_footprint;
+uniform sampler2D aerial_footprint;  // the footprint's cells (common/footprint.glsl)
+#ifdef LUT_AERIAL_BAND_CHECK
+// The band volume's columns (aerial_perspective.frag with LUT_AERIAL_BAND): x = its centre
+// ray meets the ground, y = it was marched, z = the sun's cosine at its ground point.
+uniform sampler2D aerial_band_columns;
+uniform ivec2 u_aerial_band_size;
 uniform float u_aerial_band_cell_span;  // LutSpec::aerial_band_cell_span
+#endif
 #endif
 // The volume's values are logarithms from afar (by azimuth and impact parameter) and in the
 // terminator's band (aerial_space_encode).
@@ -59,7 +62,7 @@ layout(location = 0) out vec4 out_radiance;
 #include "common/tonemap.glsl"  // the display colour too (the fused tone map)
 #endif
 
-#if defined(LUT_SHADE_VOLUME) || defined(LUT_SHADE_FOOTPRINT) || defined(LUT_SHADE_BAND_MASK)
+#if defined(LUT_SHADE_VOLUME) || defined(LUT_SHADE_FOOTPRINT)
 // Where the volume holds the segment to a surface point in direction dir: the screen
 // position of dir itself, not the pixel's. The G-buffer's point is moved radially off the
 // pixel's ray (common/surface.glsl: a coarse mesh's chords sag below the sphere), by up to
@@ -68,8 +71,8 @@ layout(location = 0) out vec4 out_radiance;
 // From space, with LUT_AERIAL_POLAR, the volume's columns go by azimuth from the sun and
 // impact parameter (aerial_space_uv in atmosphere/lut.glsl): the row kept to the half of
 // the columns that meet the ground, or to the other (ground: whether dir meets the bottom
-// sphere).
-vec2 aerial_uv(vec3 dir, bool ground) {
+// sphere). n: the volume's columns (u_aerial_size.xy; the band's for its own).
+vec2 aerial_uv_n(vec3 dir, bool ground, ivec2 n) {
 #ifdef LUT_AERIAL_POLAR
   vec3 up = normalize(u_camera_position);
   // The azimuth from the two directions' parts across the vertical (no 1 - mu^2 near the
@@ -79,11 +82,36 @@ vec2 aerial_uv(vec3 dir, bool ground) {
   float norms = length(across) * length(sun_across);
   float cos_phi = norms > 1e-12 ? dot(across, sun_across) / norms : 1.0;
   float p = length(cross(u_camera_position, dir));
-  return aerial_space_uv(p, acos(clamp_cosine(cos_phi)), ground, u_aerial_size.xy);
+  return aerial_space_uv(p, acos(clamp_cosine(cos_phi)), ground, n);
 #else
   vec3 c = transpose(u_camera_to_world) * dir;  // the camera's frame (a rotation)
   return c.xy / (-c.z * u_tan_half_fov) * 0.5 + 0.5;
 #endif
+}
+vec2 aerial_uv(vec3 dir, bool ground) { return aerial_uv_n(dir, ground, u_aerial_size.xy); }
+#endif
+
+#ifdef LUT_AERIAL_BAND_CHECK
+// Whether the band's volume can shade a planet pixel the footprint marked (surface point rel
+// from the viewer): its ray meets the bottom sphere (not the limb), the four band columns its
+// lookup blends all meet the ground and were all marched (footprint_in_band, widened by a
+// column), and their ground points lie close enough for the blend: their sun cosines span at
+// most LutSpec::aerial_band_cell_span (towards the limb a few pixels cover hundreds of km).
+bool band_can_shade(vec3 rel) {
+  float r = length(u_camera_position);
+  float cq = r * r - atmosphere_bottom_radius_m * atmosphere_bottom_radius_m;
+  vec3 dir = rel / max(length(rel), 1e-6);
+  float bp = dot(u_camera_position, dir);
+  bool hits = cq <= 0.0 || (bp < 0.0 && bp * bp >= cq);
+  ivec2 n = u_aerial_band_size;
+  vec2 f = aerial_uv_n(dir, hits, n) * vec2(n) - 0.5;
+  ivec2 i0 = clamp(ivec2(floor(f)), ivec2(0), n - 1);
+  ivec2 i1 = min(i0 + 1, n - 1);
+  vec4 c00 = texelFetch(aerial_band_columns, i0, 0), c10 = texelFetch(aerial_band_columns, ivec2(i1.x, i0.y), 0);
+  vec4 c01 = texelFetch(aerial_band_columns, ivec2(i0.x, i1.y), 0), c11 = texelFetch(aerial_band_columns, i1, 0);
+  vec3 lo = min(min(c00.xyz, c10.xyz), min(c01.xyz, c11.xyz));
+  float hi = max(max(c00.z, c10.z), max(c01.z, c11.z));
+  return hits && lo.x > 0.5 && lo.y > 0.5 && hi - lo.z <= u_aerial_band_cell_span;
 }
 #endif
 
@@ -246,30 +274,11 @@ void main() {
   bool march = (hits ? cell.y < 0.5 : cell.x > 0.5) || cell.z > 0.5;
 #endif
   if (!march) discard;
-  out_radiance = vec4(0.0);
-#elif defined(LUT_SHADE_BAND_MASK)
-  // From space, after LUT_SHADE_FOOTPRINT: of the pixels it marked (stencil 2) those the
-  // band's volume cannot shade go on to the march (2 -> 3): where its ray misses the bottom
-  // sphere (the limb), or one of the four band columns its lookup blends misses the ground
-  // or was not marched (common/footprint.glsl's footprint_in_band, widened by a column), or
-  // their ground points lie too far apart for the blend: their sun cosines span more than
-  // LutSpec::aerial_band_cell_span (towards the limb a few pixels cover hundreds of km).
-  ivec2 px = ivec2(gl_FragCoord.xy);
-  vec3 rel = texelFetch(u_gbuffer_position, px, 0).xyz;
-  float d = length(rel);
-  float r = length(u_camera_position);
-  float cq = r * r - atmosphere_bottom_radius_m * atmosphere_bottom_radius_m;
-  vec3 dir = rel / max(d, 1e-6);
-  float bp = dot(u_camera_position, dir);
-  bool hits = cq <= 0.0 || (bp < 0.0 && bp * bp >= cq);
-  vec2 f = aerial_uv(dir, hits) * vec2(u_aerial_size.xy) - 0.5;
-  ivec2 i0 = clamp(ivec2(floor(f)), ivec2(0), u_aerial_size.xy - 1);
-  ivec2 i1 = min(i0 + 1, u_aerial_size.xy - 1);
-  vec4 c00 = texelFetch(aerial_footprint, i0, 0), c10 = texelFetch(aerial_footprint, ivec2(i1.x, i0.y), 0);
-  vec4 c01 = texelFetch(aerial_footprint, ivec2(i0.x, i1.y), 0), c11 = texelFetch(aerial_footprint, i1, 0);
-  vec3 lo = min(min(c00.xyz, c10.xyz), min(c01.xyz, c11.xyz));
-  float hi = max(max(c00.z, c10.z), max(c01.z, c11.z));
-  if (hits && lo.x > 0.5 && lo.y > 0.5 && hi - lo.z <= u_aerial_band_cell_span) discard;
+#ifdef LUT_AERIAL_BAND_CHECK
+  // The depth test (GL_LEQUAL against the planet's depth, not written) picks the stencil op:
+  // 1 fails everywhere but at the near plane (to the band), 0 passes (to the march).
+  gl_FragDepth = band_can_shade(rel) ? 1.0 : 0.0;
+#endif
   out_radiance = vec4(0.0);
 #elif defined(LUT_SHADE_SPACE_MASK)
   // From space: marks (stencil) the sky pixels whose ray meets the atmosphere, so that only

@@ -185,6 +185,12 @@ bool LutGpu::update_aerial_band(const gl::Program& program, const AerialView& v,
 
 void LutGpu::bind_aerial_band(const gl::Program& prog) const {
   bind_volume(prog, band_, band_columns_, band_view_.depth_m, glm::ivec3(band_size_, spec_.aerial_band_slices));
+}
+
+void LutGpu::bind_aerial_band_columns(const gl::Program& prog) const {
+  glBindTextureUnit(static_cast<GLuint>(kAerialBandColumnsUnit), band_columns_.id());
+  glUniform1i(prog.uniform("aerial_band_columns"), kAerialBandColumnsUnit);
+  glUniform2i(prog.uniform("u_aerial_band_size"), band_size_.x, band_size_.y);
   glUniform1f(prog.uniform("u_aerial_band_cell_span"), static_cast<float>(spec_.aerial_band_cell_span));
 }
 

@@ -28,6 +28,9 @@ class LutGpu {
   static constexpr int kMultipleScatteringUnit = 6, kSkyViewUnit = 7;  // 7, 8, 9
   static constexpr int kAerialUnit = 10;                               // 10, 11, 12
   static constexpr int kAerialFootprintUnit = 15;  // the footprint's cells (lut_shade.frag)
+  // The band volume's columns, read by the footprint pass (LUT_AERIAL_BAND_CHECK): unit 0,
+  // which no shade pass uses (the tables take 1-4; the tone map binds its input there after).
+  static constexpr int kAerialBandColumnsUnit = 0;
 
   // What the aerial-perspective volume is laid out for: the view (its froxels' rays) and
   // the sun; the volume reaches depth_m (atmosphere::aerial_perspective_depth_m).
@@ -96,10 +99,12 @@ class LutGpu {
     const int b = std::max(spec_.aerial_band_pixels, 1);
     return {std::max((width + b - 1) / b, 2), std::max((height + b - 1) / b, 2)};
   }
-  // Binds the band's volume in the place of the volume (the same samplers and uniforms) and
-  // its columns' flags as the footprint, for LUT_SHADE_BAND_MASK and the band's
-  // LUT_SHADE_VOLUME.
+  // Binds the band's volume in the place of the volume (the same samplers and uniforms), for
+  // the band's LUT_SHADE_VOLUME.
   void bind_aerial_band(const gl::Program& program) const;
+  // Binds the band's columns (whether each meets the ground, was marched, its ground's sun
+  // cosine) and their size and span, for the footprint's LUT_AERIAL_BAND_CHECK.
+  void bind_aerial_band_columns(const gl::Program& program) const;
   // Sets lut.glsl's uniforms on the current program and binds the textures; `steps` is the
   // program's lut_steps, multiple = atmosphere_multiple_scattering_on, uniform_nodes =
   // lut_uniform_nodes (sky rays from space).

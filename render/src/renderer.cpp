@@ -935,7 +935,10 @@ struct Renderer::Impl {
     glBindVertexArray(empty_vao.id());
     glEnable(GL_STENCIL_TEST);
     glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
-    auto draw = [&](const char* variant, int stencil, GLenum stencil_op = GL_KEEP, const char* extra = nullptr) {
+    // stencil_op on the stencil and depth tests' pass; depth_fail_op where the depth test
+    // fails (only the band's footprint enables it).
+    auto draw = [&](const char* variant, int stencil, GLenum stencil_op = GL_KEEP, const char* extra = nullptr,
+                    GLenum depth_fail_op = GL_KEEP) {
       std::string defines = std::string("#define ") + variant + " 1\n";
       if (extra) defines += std::string("#define ") + extra + " 1\n";
       // From space with a sky-view table the sky variant is the inside one (its lookup and
@@ -949,11 +952,10 @@ struct Renderer::Impl {
       // Well inside the atmosphere the sky view's rows are never the from-space ones (the
       // margin keeps the shader's float test of the altitude on the same side).
       if (clearly_inside && options.specialise_effects) defines += "#define LUT_VIEWER_INSIDE 1\n";
-      // The band's variants read its own volume (screen columns, LUT_AERIAL_BAND).
-      const bool band_variant = (extra && std::strcmp(extra, "LUT_AERIAL_BAND") == 0) ||
-                                std::strcmp(variant, "LUT_SHADE_BAND_MASK") == 0;
-      if (polar && (std::strcmp(variant, "LUT_SHADE_VOLUME") == 0 || std::strcmp(variant, "LUT_SHADE_FOOTPRINT") == 0 ||
-                    std::strcmp(variant, "LUT_SHADE_BAND_MASK") == 0))
+      // The band's lookup reads its own volume (LUT_AERIAL_BAND), the footprint its columns.
+      const bool band_volume = extra && std::strcmp(extra, "LUT_AERIAL_BAND") == 0;
+      const bool band_check = extra && std::strcmp(extra, "LUT_AERIAL_BAND_CHECK") == 0;
+      if (polar && (std::strcmp(variant, "LUT_SHADE_VOLUME") == 0 || std::strcmp(variant, "LUT_SHADE_FOOTPRINT") == 0))
         defines += "#define LUT_AERIAL_POLAR 1\n";
       if (!multiple && options.specialise_effects) defines += "#define LUT_NO_MULTIPLE_SCATTERING 1\n";
       if (fuse_display) defines += "#define DISPLAY_OUTPUT 1\n";
@@ -962,13 +964,14 @@ struct Renderer::Impl {
       const bool space_sky = !inside && !table_sky && std::strcmp(variant, "LUT_SHADE_SKY") == 0;
       use_program(prog, AtmosphereMethod::lut, space_sky ? options.lut.space_steps : options.lut.steps, space_sky);
       lut_gpu.bind_aerial_perspective(prog);
-      if (band_variant) lut_gpu.bind_aerial_band(prog);
+      if (band_volume) lut_gpu.bind_aerial_band(prog);
+      if (band_check) lut_gpu.bind_aerial_band_columns(prog);
       set_terminator_band(prog);
       if (fuse_display) bind_display_output(prog);
       glBindTextureUnit(kGbufferPositionUnit, gbuffer_position.id());
       glBindTextureUnit(kGbufferAlbedoUnit, gbuffer_albedo.id());
       glStencilFunc(GL_EQUAL, stencil, 0xFF);
-      glStencilOp(GL_KEEP, GL_KEEP, stencil_op);
+      glStencilOp(GL_KEEP, depth_fail_op, stencil_op);
       auto t_draw = clock_type::now();
       glDrawArrays(GL_TRIANGLES, 0, 3);
       if (options.measure_passes) {  // each variant's share of the pass (profiling)
@@ -1032,15 +1035,29 @@ struct Renderer::Impl {
       draw("LUT_SHADE_VOLUME", 1);
     } else if (aerial_on) {
       glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-      draw("LUT_SHADE_FOOTPRINT", 1, GL_INCR);
+      if (band) {
+        // One pass sorts the marked pixels: the band's volume shades those it can (the
+        // shader's depth fails the test: 1 -> 2), the rest march (passes: 1 -> 254). The
+        // planet's depth is compared, not written.
+        GLint depth_func = GL_LESS;
+        GLboolean depth_write = GL_TRUE;
+        glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
+        glGetBooleanv(GL_DEPTH_WRITEMASK, &depth_write);
+        glEnable(GL_DEPTH_TEST);
+        glDepthMask(GL_FALSE);
+        glDepthFunc(GL_LEQUAL);
+        draw("LUT_SHADE_FOOTPRINT", 1, GL_INVERT, "LUT_AERIAL_BAND_CHECK", GL_INCR);
+        glDepthFunc(static_cast<GLenum>(depth_func));
+        glDepthMask(depth_write);
+        glDisable(GL_DEPTH_TEST);
+      } else {
+        draw("LUT_SHADE_FOOTPRINT", 1, GL_INCR);
+      }
       glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
       draw("LUT_SHADE_VOLUME", 1);
-      if (band) {  // of the marked pixels, the band's volume shades those it can (2), the rest march (3)
-        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-        draw("LUT_SHADE_BAND_MASK", 2, GL_INCR);
-        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+      if (band) {
         draw("LUT_SHADE_VOLUME", 2, GL_KEEP, "LUT_AERIAL_BAND");
-        draw("LUT_SHADE_MARCH", 3);
+        draw("LUT_SHADE_MARCH", 254);
       } else {
         draw("LUT_SHADE_MARCH", 2);
       }
