@@ -70,8 +70,9 @@ int LutGpu::sync(const atmosphere::TableSet& tables) {
     mie_legendre_1_[c] = static_cast<float>(chi.x);
     mie_legendre_2_[c] = static_cast<float>(chi.y);
   }
-  sky_tables_key_ = 0;  // the sky view and the aerial perspective depend on the tables too
+  sky_tables_key_ = 0;  // the per-frame tables depend on the tables too
   aerial_tables_key_ = 0;
+  band_tables_key_ = 0;
   return 1;
 }
 
