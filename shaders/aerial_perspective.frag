@@ -11,11 +11,12 @@
 // (applied per pixel), multiple scattering, and the optical depth's r, g, b in the alphas;
 // a layer of three 2D-array targets per slice.
 // With LUT_AERIAL_BAND (a viewer outside the atmosphere) the volume is the terminator band's
-// own: screen columns a few pixels apart (LutSpec::aerial_band_pixels), their values
-// logarithms as from afar, and only the columns within one column of a ground point in the
+// own: screen columns a few pixels apart (LutSpec::aerial_band_pixels), or from afar with
+// LUT_AERIAL_POLAR columns by azimuth and impact parameter (aerial_band_azimuths x
+// aerial_band_rows), their values logarithms as from afar, and only the columns within one column of a ground point in the
 // band (footprint_in_band) are marched; every column stores whether its centre ray meets
 // the ground, whether it was marched and the sun's cosine at its ground point, for the shade
-// pass's LUT_SHADE_BAND_MASK.
+// pass's footprint (LUT_AERIAL_BAND_CHECK in lut_shade.frag).
 #include "common/view.glsl"
 #include "atmosphere/evaluate.glsl"
 #include "atmosphere/lut.glsl"
